@@ -1,0 +1,124 @@
+#![allow(clippy::needless_range_loop)]
+//! Benchmarks of the spine: the whole Duffing FRF (as `whirl run` solves it) and one
+//! continuation step on a 50-DOF cubic chain against one LU of its Jacobian.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+use whirl::continuation::{ContinuationOptions, Palc, StepOutcome};
+use whirl::harmonic::response::continue_response;
+use whirl::harmonic::{HarmonicBalance, HarmonicOptions};
+use whirl::linalg::Lu;
+use whirl::models::nonlinear::{Attachment, PolynomialSpring};
+use whirl::models::{duffing, MechanicalModel};
+use whirl::system::{LocalNonlinearity, ParamId, Residual, Silent};
+
+/// A fixed–free chain of 50 unit masses, unit springs and cubic springs between neighbours.
+pub fn chain(n: usize) -> MechanicalModel {
+    let m = faer::Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 });
+    let k = faer::Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            if i + 1 == n {
+                1.0
+            } else {
+                2.0
+            }
+        } else if i.abs_diff(j) == 1 {
+            -1.0
+        } else {
+            0.0
+        }
+    });
+    let c = faer::Mat::from_fn(n, n, |i, j| {
+        0.01 * k[(i, j)] + if i == j { 0.01 } else { 0.0 }
+    });
+    let mut el: Vec<Box<dyn LocalNonlinearity>> = vec![Box::new(PolynomialSpring::cubic(
+        Attachment::Grounded(0),
+        0.5,
+    ))];
+    for i in 0..n - 1 {
+        el.push(Box::new(PolynomialSpring::cubic(
+            Attachment::Between(i, i + 1),
+            0.5,
+        )));
+    }
+    let mut f = vec![0.0; n];
+    f[n - 1] = 0.01;
+    MechanicalModel::new(m, c, k, el, f)
+}
+
+fn duffing_frf(c: &mut Criterion) {
+    whirl::linalg::init_single_threaded();
+    c.bench_function("duffing_frf_H7_0.5-2.5", |b| {
+        b.iter(|| {
+            let curve = continue_response(
+                duffing(1.0, 0.05, 1.0, 0.5, 0.2),
+                &HarmonicOptions::default(),
+                &ContinuationOptions::default(),
+                ParamId::omega(),
+                0.5,
+                2.5,
+                0.0,
+                0,
+                &mut Silent,
+            );
+            assert_eq!(curve.events.len(), 2);
+            black_box(curve)
+        })
+    });
+}
+
+fn chain_step(c: &mut Criterion) {
+    whirl::linalg::init_single_threaded();
+    let opts = HarmonicOptions {
+        harmonics: 5,
+        ..Default::default()
+    };
+    let mut hb = HarmonicBalance::new(chain(50), &opts, ParamId::omega(), 0.0);
+    let nd = hb.dim();
+    let x0 = hb.linear_guess(0.05);
+    let mut j = faer::Mat::zeros(nd + 1, nd + 1);
+    hb.jacobian_into(&x0, 0.05, j.as_mut().submatrix_mut(0, 0, nd, nd));
+    for i in 0..=nd {
+        j[(i, nd)] = 1.0;
+        j[(nd, i)] = 1.0;
+    }
+    let mut lu = Lu::new(nd + 1);
+    c.bench_function("chain50_H5_lu", |b| {
+        b.iter(|| lu.factor(black_box(j.as_ref())))
+    });
+    let copts = ContinuationOptions {
+        stability: false,
+        max_steps: usize::MAX,
+        ..Default::default()
+    };
+    // Steps of a real branch, restarted whenever it ends; only step() is timed.
+    c.bench_function("chain50_H5_continuation_step", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut left = iters;
+            while left > 0 {
+                let mut silent = Silent;
+                let mut palc = Palc::new(&mut hb, copts.clone(), 0.05, 0.5, "omega", &mut silent);
+                palc.init(x0.clone());
+                while left > 0 {
+                    let t = Instant::now();
+                    let out = palc.step();
+                    total += t.elapsed();
+                    left -= 1;
+                    if out != StepOutcome::Continue {
+                        break;
+                    }
+                }
+            }
+            total
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = duffing_frf, chain_step
+}
+criterion_main!(benches);

@@ -1,0 +1,717 @@
+//! Pseudo-arclength continuation (Keller 1977) of F(u; p) = 0 with located special points.
+//!
+//! Unknowns y = (u, p) are measured in scaled coordinates z = (u/s_u, p/s_p), so that a step
+//! `ds` is a fraction of the parameter range and of the response scale. Each step:
+//!
+//! 1. **Predictor** along the unit tangent t_k: y = y_k + ds t_k.
+//! 2. **Corrector**: Newton on [F(y); ⟨t_k, y − y_k⟩ − ds] = 0. It first runs as a chord
+//!    iteration on the factorisation already made at y_k (the bordered matrix
+//!    [[F_u, F_p], [t_kᵀW]], W = diag(1/s²)), and only refactorises if that stalls.
+//! 3. **Tangent** at y_{k+1}: one LU of [[F_u, F_p], [t_kᵀW]] and one solve; bordering with the
+//!    previous tangent keeps the direction through folds. The same LU gives the sign of the
+//!    determinant (the branch-point test) and is reused by the next corrector, so a step costs
+//!    about one LU.
+//! 4. **Step control**: ds grows or shrinks with the corrector's iteration count, is halved on
+//!    failure or when the tangent turns more than `max_turn` degrees.
+//! 5. **Events**: sign changes of the test functions between y_k and y_{k+1} — the parameter
+//!    component of the tangent (fold), the bordered determinant (branch point), the order
+//!    statistic of |μ| that crosses 1 (period doubling, Neimark–Sacker) — are located by
+//!    Illinois regula falsi on the arclength of the step, each trial point being solved on the
+//!    same arclength constraint, to `event_tolerance` in scaled arclength.
+
+use super::branch::{Branch, BranchPoint, Event, EventKind};
+use super::newton::{self, NewtonOptions};
+use crate::linalg::{Lu, C64};
+use crate::system::{Observer, Residual, Stats, Status};
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+
+/// Numerical options of pseudo-arclength continuation. Steps are in scaled arclength: 1 is
+/// the whole parameter range (or the response scale).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContinuationOptions {
+    /// Initial step.
+    pub step: f64,
+    /// Smallest step before giving up with `step_size_too_small`.
+    pub step_min: f64,
+    /// Largest step.
+    pub step_max: f64,
+    /// Largest number of accepted steps.
+    pub max_steps: usize,
+    /// Corrector tolerance on the scaled Newton step.
+    pub tolerance: f64,
+    /// Largest number of corrector iterations per step.
+    pub max_iterations: usize,
+    /// Largest angle between successive tangents [deg].
+    pub max_turn: f64,
+    /// Compute Floquet multipliers and stability at every point.
+    pub stability: bool,
+    /// Detect and locate special points.
+    pub events: bool,
+    /// Tolerance of event location in scaled arclength.
+    pub event_tolerance: f64,
+    /// Scale of the unknowns u [their units]; 0 picks it from the problem.
+    pub state_scale: f64,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        ContinuationOptions {
+            step: 0.01,
+            step_min: 1e-7,
+            step_max: 0.05,
+            max_steps: 5000,
+            tolerance: 1e-10,
+            max_iterations: 12,
+            max_turn: 12.0,
+            stability: true,
+            events: true,
+            event_tolerance: 1e-9,
+            state_scale: 0.0,
+        }
+    }
+}
+
+impl ContinuationOptions {
+    /// Checks the options; returns the offending key and what was expected.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.step_min) {
+            return Err(("step_min", "expected a finite number > 0".into()));
+        }
+        if !pos(self.step_max) || self.step_max < self.step_min {
+            return Err(("step_max", "expected a finite number ≥ step_min".into()));
+        }
+        if !pos(self.step) || self.step < self.step_min || self.step > self.step_max {
+            return Err((
+                "step",
+                "expected a finite number between step_min and step_max".into(),
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(("max_steps", "expected a whole number ≥ 1".into()));
+        }
+        if !pos(self.tolerance) || self.tolerance >= 1e-2 {
+            return Err(("tolerance", "expected a number in (0, 0.01)".into()));
+        }
+        if self.max_iterations < 2 {
+            return Err(("max_iterations", "expected a whole number ≥ 2".into()));
+        }
+        if !(self.max_turn > 0.0 && self.max_turn < 90.0) {
+            return Err(("max_turn", "expected an angle in (0, 90) degrees".into()));
+        }
+        if !pos(self.event_tolerance) {
+            return Err(("event_tolerance", "expected a finite number > 0".into()));
+        }
+        if !(self.state_scale.is_finite() && self.state_scale >= 0.0) {
+            return Err((
+                "state_scale",
+                "expected 0 (automatic) or a finite number > 0".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// |μ| above 1 + this counts as unstable.
+const STABILITY_TOL: f64 = 1e-6;
+
+/// Test-function values at one point.
+#[derive(Clone, Debug)]
+struct Tests {
+    tau_p: f64,
+    det_sign: f64,
+    log_det: f64,
+    multipliers: Option<Vec<C64>>,
+}
+
+impl Tests {
+    fn unstable(&self) -> Option<usize> {
+        self.multipliers
+            .as_ref()
+            .map(|m| m.iter().filter(|z| z.norm() > 1.0 + STABILITY_TOL).count())
+    }
+    /// |μ| sorted descending.
+    fn moduli(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self
+            .multipliers
+            .as_ref()
+            .map(|m| m.iter().map(|z| z.norm()).collect())
+            .unwrap_or_default();
+        v.sort_by(|a, b| b.partial_cmp(a).unwrap_or(std::cmp::Ordering::Equal));
+        v
+    }
+}
+
+/// A special point found inside a step: arclength from the base, kind, the point, whether
+/// it was located, the crossing multiplier.
+type Found = (f64, EventKind, Node, bool, Option<[f64; 2]>);
+
+/// Which test function a location targets.
+#[derive(Clone, Copy, Debug)]
+enum Test {
+    Fold,
+    BranchPoint {
+        ref_log_det: f64,
+    },
+    /// The k-th largest |μ| minus one.
+    Stability {
+        k: usize,
+    },
+    /// p minus a bound.
+    Bound {
+        value: f64,
+    },
+}
+
+/// A point with its tangent and tests.
+#[derive(Clone, Debug)]
+struct Node {
+    y: Vec<f64>,
+    t: Vec<f64>,
+    tests: Tests,
+}
+
+/// Pseudo-arclength continuation of a [`Residual`] from a start point towards a parameter
+/// bound. `init` finds the first point; `step` advances one accepted step; `run` does both.
+pub struct Palc<'a, R: Residual + ?Sized> {
+    r: &'a mut R,
+    opts: ContinuationOptions,
+    n: usize,
+    p_start: f64,
+    p_end: f64,
+    w: Vec<f64>,
+    scale: Vec<f64>,
+    ds: f64,
+    base: Option<Node>,
+    lu_base: Lu,
+    lu_new: Lu,
+    lu_trial: Lu,
+    fp: Vec<f64>,
+    g: Vec<f64>,
+    arclength: f64,
+    base_arclength: f64,
+    /// The result so far.
+    pub branch: Branch,
+    observer: &'a mut dyn Observer,
+}
+
+/// What one call to [`Palc::step`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// A step was accepted; more may follow.
+    Continue,
+    /// The run is over with this status.
+    Done(Status),
+}
+
+impl<'a, R: Residual + ?Sized> Palc<'a, R> {
+    /// Continuation of `r` from the guess `u0` at `p_start` towards `p_end`; the branch stops
+    /// when it leaves [min(p_start, p_end), max(p_start, p_end)].
+    pub fn new(
+        r: &'a mut R,
+        opts: ContinuationOptions,
+        p_start: f64,
+        p_end: f64,
+        parameter_name: &str,
+        observer: &'a mut dyn Observer,
+    ) -> Self {
+        let n = r.dim();
+        Palc {
+            n,
+            p_start,
+            p_end,
+            w: vec![1.0; n + 1],
+            scale: vec![1.0; n + 1],
+            ds: opts.step,
+            base: None,
+            lu_base: Lu::new(n + 1),
+            lu_new: Lu::new(n + 1),
+            lu_trial: Lu::new(n + 1),
+            fp: vec![0.0; n],
+            g: vec![0.0; n + 1],
+            arclength: 0.0,
+            base_arclength: 0.0,
+            branch: Branch {
+                parameter: parameter_name.to_string(),
+                points: Vec::new(),
+                events: Vec::new(),
+                status: Status::Success,
+                stats: Stats::default(),
+            },
+            opts,
+            r,
+            observer,
+        }
+    }
+
+    /// Solves for the first point from `u0` at `p_start`, sets the scales and the tangent
+    /// pointing towards `p_end`.
+    pub fn init(&mut self, mut u0: Vec<f64>) -> StepOutcome {
+        let n = self.n;
+        let su = if self.opts.state_scale > 0.0 {
+            self.opts.state_scale
+        } else {
+            crate::linalg::norm_inf(&u0).max(1e-300)
+        };
+        let nopts = NewtonOptions {
+            tolerance: self.opts.tolerance,
+            max_iterations: 4 * self.opts.max_iterations,
+            scale: su,
+        };
+        let rep = newton::solve(
+            self.r,
+            &mut u0,
+            self.p_start,
+            &nopts,
+            &mut self.branch.stats,
+        );
+        if !rep.converged {
+            return self.finish(Status::StartFailed {
+                residual: rep.residual,
+            });
+        }
+        let su = if self.opts.state_scale > 0.0 {
+            self.opts.state_scale
+        } else {
+            crate::linalg::norm_inf(&u0).max(su).max(1e-300)
+        };
+        let sp = (self.p_end - self.p_start).abs().max(1e-300);
+        for i in 0..n {
+            self.scale[i] = su;
+        }
+        self.scale[n] = sp;
+        for i in 0..=n {
+            self.w[i] = 1.0 / (self.scale[i] * self.scale[i]);
+        }
+        let mut y = u0;
+        y.push(self.p_start);
+        // Start tangent: bordering row e_p, oriented towards p_end.
+        let mut row = vec![0.0; n + 1];
+        row[n] = (self.p_end - self.p_start).signum() / self.w[n];
+        let Some(node) = self.evaluate(&y, &row, Which::New, true) else {
+            return self.finish(Status::StartFailed { residual: f64::NAN });
+        };
+        self.push_point(&node, None);
+        std::mem::swap(&mut self.lu_base, &mut self.lu_new);
+        self.base = Some(node);
+        StepOutcome::Continue
+    }
+
+    /// Runs `init` then `step` until done; returns the branch.
+    pub fn run(mut self, u0: Vec<f64>) -> Branch {
+        if let StepOutcome::Done(_) = self.init(u0) {
+            return self.branch;
+        }
+        while let StepOutcome::Continue = self.step() {}
+        self.branch
+    }
+
+    fn finish(&mut self, status: Status) -> StepOutcome {
+        self.branch.status = status.clone();
+        StepOutcome::Done(status)
+    }
+
+    fn inner(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&self.w)
+            .map(|((x, y), w)| x * y * w)
+            .sum()
+    }
+
+    /// Jacobian, bordered LU with `row` (a tangent, in y-space), tangent, tests at `y`.
+    fn evaluate(&mut self, y: &[f64], row: &[f64], which: Which, floquet: bool) -> Option<Node> {
+        let n = self.n;
+        let (u, p) = (&y[..n], y[n]);
+        let lu = match which {
+            Which::New => &mut self.lu_new,
+            Which::Trial => &mut self.lu_trial,
+        };
+        {
+            let mut a = lu.storage_mut();
+            self.r
+                .jacobian_into(u, p, a.rb_mut().submatrix_mut(0, 0, n, n));
+            self.r.dfdp_into(u, p, &mut self.fp);
+            for i in 0..n {
+                a[(i, n)] = self.fp[i];
+            }
+            for j in 0..=n {
+                a[(n, j)] = row[j] * self.w[j];
+            }
+        }
+        self.branch.stats.jacobians += 1;
+        lu.factor_stored();
+        self.branch.stats.factorizations += 1;
+        let mut t = vec![0.0; n + 1];
+        t[n] = 1.0;
+        lu.solve_in_place(&mut t);
+        let norm = t
+            .iter()
+            .zip(&self.w)
+            .map(|(x, w)| x * x * w)
+            .sum::<f64>()
+            .sqrt();
+        if !norm.is_finite() || norm == 0.0 {
+            return None;
+        }
+        t.iter_mut().for_each(|x| *x /= norm);
+        let (det_sign, log_det) = (lu.det_sign(), lu.log_abs_det());
+        let multipliers = if self.opts.stability && floquet {
+            self.branch.stats.eigen_solves += 1;
+            self.r.floquet_multipliers(u, p)
+        } else {
+            None
+        };
+        Some(Node {
+            y: y.to_vec(),
+            tests: Tests {
+                tau_p: t[n],
+                det_sign,
+                log_det,
+                multipliers,
+            },
+            t,
+        })
+    }
+
+    /// Corrector from `base` at arclength `s` along its tangent: chord on `lu_base`, then full
+    /// Newton on `lu_trial` if the chord stalls. Returns the point and the iterations used.
+    fn correct(&mut self, base_y: &[f64], base_t: &[f64], s: f64) -> Option<(Vec<f64>, usize)> {
+        let n = self.n;
+        let mut y: Vec<f64> = base_y.iter().zip(base_t).map(|(a, t)| a + s * t).collect();
+        let tol = self.opts.tolerance;
+        let max_it = self.opts.max_iterations;
+        let mut last = f64::INFINITY;
+        let mut full = false;
+        for it in 0..max_it {
+            self.r.residual_into(&y[..n], y[n], &mut self.g[..n]);
+            self.branch.stats.residuals += 1;
+            let mut arc = -s;
+            for i in 0..=n {
+                arc += base_t[i] * self.w[i] * (y[i] - base_y[i]);
+            }
+            self.g[n] = arc;
+            if full {
+                let lu = &mut self.lu_trial;
+                {
+                    let mut a = lu.storage_mut();
+                    self.r
+                        .jacobian_into(&y[..n], y[n], a.rb_mut().submatrix_mut(0, 0, n, n));
+                    self.r.dfdp_into(&y[..n], y[n], &mut self.fp);
+                    for i in 0..n {
+                        a[(i, n)] = self.fp[i];
+                    }
+                    for j in 0..=n {
+                        a[(n, j)] = base_t[j] * self.w[j];
+                    }
+                }
+                lu.factor_stored();
+                self.branch.stats.jacobians += 1;
+                self.branch.stats.factorizations += 1;
+                lu.solve_in_place(&mut self.g);
+            } else {
+                self.lu_base.solve_in_place(&mut self.g);
+            }
+            self.branch.stats.newton_iterations += 1;
+            let mut step = 0.0f64;
+            for i in 0..=n {
+                y[i] -= self.g[i];
+                step = step.max(self.g[i].abs() / self.scale[i]);
+            }
+            if !step.is_finite() {
+                return None;
+            }
+            if step <= tol {
+                return Some((y, it + 1));
+            }
+            // Chord too slow (contraction worse than 1/2) or diverging: switch to full Newton.
+            if !full && it >= 1 && step > 0.5 * last {
+                full = true;
+            }
+            last = step;
+        }
+        None
+    }
+
+    /// Solves the point at arclength `s` from the base and its tests (bordered with the base
+    /// tangent).
+    fn trial(&mut self, s: f64, floquet: bool) -> Option<Node> {
+        let base = self.base.clone()?;
+        let (y, _) = self.correct(&base.y, &base.t, s)?;
+        self.evaluate(&y, &base.t, Which::Trial, floquet)
+    }
+
+    fn test_value(&self, test: Test, node: &Node) -> f64 {
+        match test {
+            Test::Fold => node.tests.tau_p,
+            Test::BranchPoint { ref_log_det } => {
+                node.tests.det_sign
+                    * (node.tests.log_det - ref_log_det)
+                        .clamp(-700.0, 700.0)
+                        .exp()
+            }
+            Test::Stability { k } => node.tests.moduli().get(k).copied().unwrap_or(0.0) - 1.0,
+            Test::Bound { value } => node.y[self.n] - value,
+        }
+    }
+
+    /// Illinois regula falsi for the zero of `test` on s ∈ (0, s1), with values f0 at 0 and
+    /// f1 at s1 of opposite signs. Returns (s, node, located).
+    fn locate(&mut self, test: Test, s1: f64, f0: f64, f1: f64) -> Option<(f64, Node, bool)> {
+        let (mut a, mut fa, mut b, mut fb) = (0.0, f0, s1, f1);
+        let mut side = 0i32;
+        let mut best: Option<(f64, Node)> = None;
+        for _ in 0..80 {
+            let s = if fa.is_finite() && fb.is_finite() && fb != fa {
+                (a * fb - b * fa) / (fb - fa)
+            } else {
+                0.5 * (a + b)
+            };
+            let s = if s <= a || s >= b { 0.5 * (a + b) } else { s };
+            let node = self.trial(s, matches!(test, Test::Stability { .. }))?;
+            let fs = self.test_value(test, &node);
+            best = Some((s, node));
+            if fs == 0.0 {
+                a = s;
+                b = s;
+            } else if (fs > 0.0) == (fb > 0.0) {
+                b = s;
+                fb = fs;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            } else {
+                a = s;
+                fa = fs;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            }
+            if b - a <= self.opts.event_tolerance {
+                let (s, node) = best?;
+                return Some((s, self.with_multipliers(node), true));
+            }
+        }
+        best.map(|(s, n)| (s, self.with_multipliers(n), false))
+    }
+
+    /// Adds the Floquet multipliers to a node that was evaluated without them.
+    fn with_multipliers(&mut self, mut node: Node) -> Node {
+        if self.opts.stability && node.tests.multipliers.is_none() {
+            let n = self.n;
+            self.branch.stats.eigen_solves += 1;
+            node.tests.multipliers = self.r.floquet_multipliers(&node.y[..n], node.y[n]);
+        }
+        node
+    }
+
+    fn push_point(&mut self, node: &Node, event: Option<usize>) {
+        let n = self.n;
+        let stable = node.tests.unstable().map(|k| k == 0);
+        let multipliers = node
+            .tests
+            .multipliers
+            .as_ref()
+            .map(|m| m.iter().map(|z| [z.re, z.im]).collect())
+            .unwrap_or_default();
+        self.observer.point(node.y[n], &node.y[..n], stable);
+        self.branch.points.push(BranchPoint {
+            parameter: node.y[n],
+            state: node.y[..n].to_vec(),
+            arclength: self.arclength,
+            stable,
+            multipliers,
+            event,
+        });
+    }
+
+    /// One accepted step (with any special points inside it), or the end of the run.
+    pub fn step(&mut self) -> StepOutcome {
+        let n = self.n;
+        let Some(base) = self.base.clone() else {
+            return self.finish(Status::StartFailed { residual: f64::NAN });
+        };
+        if self.branch.stats.steps >= self.opts.max_steps {
+            return self.finish(Status::MaxSteps {
+                steps: self.branch.stats.steps,
+            });
+        }
+        let (lo, hi) = (self.p_start.min(self.p_end), self.p_start.max(self.p_end));
+        loop {
+            if self.ds < self.opts.step_min {
+                return self.finish(Status::StepSizeTooSmall { at: base.y[n] });
+            }
+            let ds = self.ds;
+            let Some((mut y, iters)) = self.correct(&base.y, &base.t, ds) else {
+                self.reject();
+                continue;
+            };
+            // Leaving the parameter range: land exactly on the bound.
+            let mut s_end = ds;
+            let mut finishing = false;
+            if y[n] > hi || y[n] < lo {
+                let bound = if y[n] > hi { hi } else { lo };
+                let f0 = base.y[n] - bound;
+                let f1 = y[n] - bound;
+                if f0 == 0.0 {
+                    return self.finish(Status::Success);
+                }
+                match self.locate(Test::Bound { value: bound }, ds, f0, f1) {
+                    Some((s, node, _)) => {
+                        y = node.y.clone();
+                        y[n] = y[n].clamp(lo, hi);
+                        s_end = s;
+                        finishing = true;
+                    }
+                    None => {
+                        self.reject();
+                        continue;
+                    }
+                }
+            }
+            let Some(mut node) = self.evaluate(&y, &base.t, Which::New, true) else {
+                self.reject();
+                continue;
+            };
+            if !node.y.iter().all(|v| v.is_finite()) {
+                return self.finish(Status::NonFinite { at: base.y[n] });
+            }
+            let cos = self.inner(&base.t, &node.t);
+            let max_cos = self.opts.max_turn.to_radians().cos();
+            if cos < max_cos && ds > 4.0 * self.opts.step_min && !finishing {
+                self.reject();
+                continue;
+            }
+            if finishing {
+                node.y[n] = y[n];
+            }
+            // Special points inside the step.
+            let mut found: Vec<Found> = Vec::new();
+            if self.opts.events {
+                found = self.detect(&base, &node, s_end);
+            }
+            found.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+            for (s, kind, enode, located, multiplier) in found {
+                self.arclength = self.base_arclength + s;
+                let idx = self.branch.events.len();
+                self.branch.events.push(Event {
+                    kind,
+                    point: self.branch.points.len(),
+                    parameter: enode.y[n],
+                    located,
+                    multiplier,
+                });
+                self.push_point(&enode, Some(idx));
+            }
+            self.arclength = self.base_arclength + s_end;
+            self.base_arclength = self.arclength;
+            self.push_point(&node, None);
+            self.branch.stats.steps += 1;
+            std::mem::swap(&mut self.lu_base, &mut self.lu_new);
+            self.base = Some(node);
+            self.observer
+                .progress(((y[n] - self.p_start) / (self.p_end - self.p_start)).clamp(0.0, 1.0));
+            if finishing {
+                return self.finish(Status::Success);
+            }
+            // Step adaptation on the corrector's work.
+            let target = 6.0;
+            let factor = (target / iters.max(1) as f64).clamp(0.5, 1.6);
+            let factor = if cos < (0.5 * self.opts.max_turn).to_radians().cos() {
+                factor.min(1.0)
+            } else {
+                factor
+            };
+            self.ds = (self.ds * factor).clamp(self.opts.step_min, self.opts.step_max);
+            return StepOutcome::Continue;
+        }
+    }
+
+    fn reject(&mut self) {
+        self.branch.stats.rejected_steps += 1;
+        self.ds *= 0.5;
+    }
+
+    /// Compares the tests at both ends of the step and locates each change.
+    fn detect(&mut self, base: &Node, end: &Node, s_end: f64) -> Vec<Found> {
+        let mut out = Vec::new();
+        let (a, b) = (&base.tests, &end.tests);
+        let fold = a.tau_p * b.tau_p < 0.0;
+        let bp = a.det_sign * b.det_sign < 0.0 && !fold;
+        if fold {
+            if let Some((s, node, ok)) = self.locate(Test::Fold, s_end, a.tau_p, b.tau_p) {
+                out.push((s, EventKind::Fold, node, ok, Some([1.0, 0.0])));
+            }
+        }
+        if bp {
+            let ref_log_det = a.log_det;
+            let test = Test::BranchPoint { ref_log_det };
+            let f0 = self.test_value(test, base);
+            let f1 = self.test_value(test, end);
+            if let Some((s, node, ok)) = self.locate(test, s_end, f0, f1) {
+                out.push((s, EventKind::BranchPoint, node, ok, Some([1.0, 0.0])));
+            }
+        }
+        let (Some(ua), Some(ub)) = (a.unstable(), b.unstable()) else {
+            return out;
+        };
+        // A fold or branch point accounts for one real multiplier through +1.
+        let explained = if fold || bp { 1 } else { 0 };
+        let diff = ua.abs_diff(ub);
+        if diff <= explained {
+            return out;
+        }
+        let k = if ub > ua { ua } else { ub };
+        let k = if explained == 1 && ub > ua { k + 1 } else { k };
+        let test = Test::Stability { k };
+        let f0 = self.test_value(test, base);
+        let f1 = self.test_value(test, end);
+        if f0 * f1 >= 0.0 {
+            return out;
+        }
+        if let Some((s, node, ok)) = self.locate(test, s_end, f0, f1) {
+            // The crossing multiplier: the one nearest the unit circle.
+            let mu = node
+                .tests
+                .multipliers
+                .as_ref()
+                .and_then(|m| {
+                    m.iter()
+                        .min_by(|x, y| {
+                            (x.norm() - 1.0)
+                                .abs()
+                                .partial_cmp(&(y.norm() - 1.0).abs())
+                                .unwrap_or(std::cmp::Ordering::Equal)
+                        })
+                        .copied()
+                })
+                .unwrap_or(C64::new(1.0, 0.0));
+            let kind = if mu.im.abs() > 1e-3 * mu.norm() {
+                EventKind::NeimarkSacker
+            } else if mu.re < 0.0 {
+                EventKind::PeriodDoubling
+            } else {
+                EventKind::BranchPoint
+            };
+            out.push((s, kind, node, ok, Some([mu.re, mu.im])));
+        }
+        out
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Which {
+    New,
+    Trial,
+}
+
+/// Dense Jacobian helper re-exported for tests.
+pub fn dense_jacobian(r: &mut dyn Residual, u: &[f64], p: f64) -> Mat<f64> {
+    crate::system::jacobian(r, u, p)
+}
+
+use faer::reborrow::ReborrowMut;

@@ -1,0 +1,611 @@
+//! Harmonic balance with the alternating frequency–time (AFT) scheme, as a [`Residual`].
+//!
+//! The periodic response is q(t) = c₀ + Σ_{k=1..H} [c_k cos(k w t) + s_k sin(k w t)] with base
+//! frequency w = ω/ν (ν = 1 for period-T responses, ν > 1 for subharmonics of period ν T).
+//! The unknowns are stored harmonic-block by harmonic-block: `[c₀ | c₁ | s₁ | … | c_H | s_H]`,
+//! each block holding the n DOFs. Balancing the coefficients of M q'' + C q' + K q + f_nl = f_ext
+//! gives, for k ≥ 1,
+//!
+//! cos: (K − k²w²M) c_k + k w C s_k + f̂ᶜ_k = f_ext,kᶜ,  sin: (K − k²w²M) s_k − k w C c_k + f̂ˢ_k = f_ext,kˢ,
+//!
+//! where f̂ are the Fourier coefficients of f_nl(q(t), q̇(t)) computed by sampling q and q̇ at N
+//! equispaced instants (inverse real FFT), evaluating the local elements, and transforming back
+//! (Cameron & Griffin 1989, *J. Appl. Mech.* 56:149). Only the DOFs touched by nonlinear
+//! elements are transformed. The Jacobian of f̂ is the exact derivative of the sampled scheme:
+//! Σ_j P_r(t_j) [∂f/∂q(t_j) φ_c(t_j) + ∂f/∂q̇(t_j) φ̇_c(t_j)] for trial functions φ.
+
+use crate::system::{LocalNonlinearity, ParamId, Residual, SecondOrderSystem};
+use faer::{Mat, MatMut};
+use realfft::num_complex::Complex;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use std::sync::Arc;
+
+/// Options of the harmonic-balance discretisation.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HarmonicOptions {
+    /// Highest harmonic H of the base frequency ω/ν.
+    pub harmonics: usize,
+    /// Time samples per period for the AFT; 0 picks the default, the smallest power of two
+    /// ≥ 4(H + 1) and ≥ 64. A cubic term of a response with harmonics ≤ H has harmonics ≤ 3H,
+    /// which alias onto 0..H only when N ≤ 4H, so the default is alias-free for polynomial
+    /// springs up to cubic; non-smooth elements want more samples.
+    pub samples: usize,
+    /// Subharmonic order ν: the response has base frequency ω/ν (period ν·2π/ω).
+    pub subharmonic: usize,
+}
+
+impl Default for HarmonicOptions {
+    fn default() -> Self {
+        HarmonicOptions {
+            harmonics: 7,
+            samples: 0,
+            subharmonic: 1,
+        }
+    }
+}
+
+impl HarmonicOptions {
+    /// Checks the options; the message names the offending key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if self.harmonics == 0 {
+            return Err(("harmonics", "expected a whole number ≥ 1".into()));
+        }
+        if self.subharmonic == 0 {
+            return Err(("subharmonic", "expected a whole number ≥ 1".into()));
+        }
+        if self.samples != 0 && self.samples < 2 * self.harmonics + 2 {
+            return Err((
+                "samples",
+                format!(
+                    "expected 0 (automatic) or at least 2·harmonics + 2 = {}",
+                    2 * self.harmonics + 2
+                ),
+            ));
+        }
+        if self.samples % 2 == 1 {
+            return Err(("samples", "expected an even number of samples".into()));
+        }
+        Ok(())
+    }
+
+    /// The number of AFT samples actually used.
+    pub fn sample_count(&self) -> usize {
+        if self.samples > 0 {
+            self.samples
+        } else {
+            (4 * (self.harmonics + 1)).max(64).next_power_of_two()
+        }
+    }
+}
+
+/// The harmonic-balance residual of a [`SecondOrderSystem`], continued in ω or in any named
+/// parameter of the system (then ω is held at [`HarmonicBalance::omega`]).
+pub struct HarmonicBalance<S: SecondOrderSystem> {
+    /// The mechanical system.
+    pub system: S,
+    /// Excitation frequency ω [rad/s] (the continuation parameter when `param` is `omega`).
+    pub omega: f64,
+    param: ParamId,
+    n: usize,
+    h: usize,
+    nu: usize,
+    nt: usize,
+    /// Nonlinear DOFs (sorted) and, per element, the local → nonlinear-DOF index map.
+    nl_dofs: Vec<usize>,
+    elem_map: Vec<Vec<usize>>,
+    /// Pairs (row nl-dof, col nl-dof) coupled by some element, and per element the pair index
+    /// of each local (a, b).
+    pairs: Vec<(usize, usize)>,
+    elem_pairs: Vec<Vec<usize>>,
+    velocity: bool,
+    // Trial functions φ_c(t_j), their time derivatives divided by w, projections P_r(t_j).
+    basis: Mat<f64>,
+    basis_dot: Mat<f64>,
+    proj: Mat<f64>,
+    fft: Arc<dyn RealToComplex<f64>>,
+    ifft: Arc<dyn ComplexToReal<f64>>,
+    // Scratch (no allocation during evaluation).
+    spec: Vec<Complex<f64>>,
+    fft_scratch: Vec<Complex<f64>>,
+    q_t: Vec<f64>,
+    v_t: Vec<f64>,
+    f_t: Vec<f64>,
+    gq_t: Vec<f64>,
+    gv_t: Vec<f64>,
+    tmp: Mat<f64>,
+}
+
+impl<S: SecondOrderSystem> HarmonicBalance<S> {
+    /// Harmonic balance of `system` continued in `param` (ω when `param.is_omega()`), with ω
+    /// fixed at `omega` otherwise.
+    pub fn new(system: S, opts: &HarmonicOptions, param: ParamId, omega: f64) -> Self {
+        let n = system.ndof();
+        let h = opts.harmonics;
+        let nt = opts.sample_count();
+        let mut nl_dofs: Vec<usize> = system
+            .nonlinear()
+            .iter()
+            .flat_map(|e| e.dofs().to_vec())
+            .collect();
+        nl_dofs.sort_unstable();
+        nl_dofs.dedup();
+        let local = |d: usize| nl_dofs.binary_search(&d).unwrap();
+        let elem_map: Vec<Vec<usize>> = system
+            .nonlinear()
+            .iter()
+            .map(|e| e.dofs().iter().map(|&d| local(d)).collect())
+            .collect();
+        let mut pairs = Vec::new();
+        let mut elem_pairs = Vec::new();
+        for m in &elem_map {
+            let mut ep = Vec::new();
+            for &a in m {
+                for &b in m {
+                    let idx = match pairs.iter().position(|&p| p == (a, b)) {
+                        Some(i) => i,
+                        None => {
+                            pairs.push((a, b));
+                            pairs.len() - 1
+                        }
+                    };
+                    ep.push(idx);
+                }
+            }
+            elem_pairs.push(ep);
+        }
+        let velocity = system.nonlinear().iter().any(|e| e.depends_on_velocity());
+        let nb = 2 * h + 1;
+        let theta = |j: usize| 2.0 * std::f64::consts::PI * j as f64 / nt as f64;
+        let mut basis = Mat::zeros(nb, nt);
+        let mut basis_dot = Mat::zeros(nb, nt);
+        let mut proj = Mat::zeros(nb, nt);
+        for j in 0..nt {
+            basis[(0, j)] = 1.0;
+            proj[(0, j)] = 1.0 / nt as f64;
+            for k in 1..=h {
+                let (s, c) = (k as f64 * theta(j)).sin_cos();
+                basis[(2 * k - 1, j)] = c;
+                basis[(2 * k, j)] = s;
+                basis_dot[(2 * k - 1, j)] = -(k as f64) * s;
+                basis_dot[(2 * k, j)] = k as f64 * c;
+                proj[(2 * k - 1, j)] = 2.0 * c / nt as f64;
+                proj[(2 * k, j)] = 2.0 * s / nt as f64;
+            }
+        }
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fft = planner.plan_fft_forward(nt);
+        let ifft = planner.plan_fft_inverse(nt);
+        let scratch_len = fft.get_scratch_len().max(ifft.get_scratch_len());
+        let nn = nl_dofs.len();
+        HarmonicBalance {
+            omega,
+            param,
+            n,
+            h,
+            nu: opts.subharmonic,
+            nt,
+            elem_map,
+            pairs: pairs.clone(),
+            elem_pairs,
+            velocity,
+            basis,
+            basis_dot,
+            proj,
+            spec: vec![Complex::new(0.0, 0.0); nt / 2 + 1],
+            fft_scratch: vec![Complex::new(0.0, 0.0); scratch_len],
+            q_t: vec![0.0; nn * nt],
+            v_t: vec![0.0; nn * nt],
+            f_t: vec![0.0; nn * nt],
+            gq_t: vec![0.0; pairs.len() * nt],
+            gv_t: vec![0.0; pairs.len() * nt],
+            tmp: Mat::zeros(nb, nt),
+            nl_dofs,
+            fft,
+            ifft,
+            system,
+        }
+    }
+
+    /// Number of DOFs n.
+    pub fn ndof(&self) -> usize {
+        self.n
+    }
+    /// Highest harmonic H.
+    pub fn harmonics(&self) -> usize {
+        self.h
+    }
+    /// Subharmonic order ν.
+    pub fn subharmonic(&self) -> usize {
+        self.nu
+    }
+    /// The continuation parameter.
+    pub fn param(&self) -> &ParamId {
+        &self.param
+    }
+    /// AFT samples per period.
+    pub fn samples(&self) -> usize {
+        self.nt
+    }
+    /// Base frequency w = ω/ν [rad/s] at continuation value `p`.
+    pub fn base_frequency(&self, p: f64) -> f64 {
+        self.omega_at(p) / self.nu as f64
+    }
+    /// ω at continuation value `p`.
+    pub fn omega_at(&self, p: f64) -> f64 {
+        if self.param.is_omega() {
+            p
+        } else {
+            self.omega
+        }
+    }
+
+    /// Applies the continuation value `p` to the system (no-op for ω).
+    pub fn apply_param(&mut self, p: f64) {
+        if !self.param.is_omega() && self.system.param(&self.param) != Some(p) {
+            self.system.set_param(&self.param, p);
+        }
+    }
+
+    /// Index of the coefficient of DOF `dof` in harmonic block `block` (0 = c₀, 2k−1 = c_k,
+    /// 2k = s_k).
+    #[inline]
+    pub fn index(&self, block: usize, dof: usize) -> usize {
+        block * self.n + dof
+    }
+
+    /// The Fourier coefficients (c₀, c₁, s₁, …) of one DOF.
+    pub fn dof_coefficients(&self, x: &[f64], dof: usize) -> Vec<f64> {
+        (0..2 * self.h + 1).map(|b| x[self.index(b, dof)]).collect()
+    }
+
+    /// Linear response (no nonlinear forces) at continuation value `p`: the usual start guess.
+    pub fn linear_guess(&mut self, p: f64) -> Vec<f64> {
+        self.apply_param(p);
+        let nd = self.dim();
+        let mut a = Mat::zeros(nd, nd);
+        let w = self.base_frequency(p);
+        self.linear_into(w, a.as_mut());
+        let mut f = vec![0.0; nd];
+        self.add_forcing(&mut f, -1.0);
+        let mut lu = crate::linalg::Lu::new(nd);
+        lu.factor(a.as_ref());
+        lu.solve_in_place(&mut f);
+        f
+    }
+
+    /// Adds `sign` × the forcing coefficients to `out`.
+    fn add_forcing(&self, out: &mut [f64], sign: f64) {
+        for hf in self.system.forcing() {
+            let k = hf.harmonic * self.nu;
+            if k > self.h {
+                continue;
+            }
+            for i in 0..self.n {
+                if k == 0 {
+                    out[i] -= sign * hf.cos[i];
+                } else {
+                    out[self.index(2 * k - 1, i)] -= sign * hf.cos[i];
+                    out[self.index(2 * k, i)] -= sign * hf.sin[i];
+                }
+            }
+        }
+    }
+
+    /// Writes the linear HB operator Λ(w) into `a` (overwrites it).
+    fn linear_into(&self, w: f64, mut a: MatMut<'_, f64>) {
+        a.fill(0.0);
+        let (m, c, k) = (
+            self.system.mass(),
+            self.system.damping(),
+            self.system.stiffness(),
+        );
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                a[(i, j)] = k[(i, j)];
+            }
+        }
+        for h in 1..=self.h {
+            let kw = h as f64 * w;
+            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
+            for i in 0..n {
+                for j in 0..n {
+                    let d = k[(i, j)] - kw * kw * m[(i, j)];
+                    let g = kw * c[(i, j)];
+                    a[(rc + i, rc + j)] = d;
+                    a[(rs + i, rs + j)] = d;
+                    a[(rc + i, rs + j)] = g;
+                    a[(rs + i, rc + j)] = -g;
+                }
+            }
+        }
+    }
+
+    /// Adds Λ(w) x to `out`.
+    fn add_linear(&self, x: &[f64], w: f64, out: &mut [f64]) {
+        let (m, c, k) = (
+            self.system.mass(),
+            self.system.damping(),
+            self.system.stiffness(),
+        );
+        let n = self.n;
+        for i in 0..n {
+            let mut s = 0.0;
+            for j in 0..n {
+                s += k[(i, j)] * x[j];
+            }
+            out[i] += s;
+        }
+        for h in 1..=self.h {
+            let kw = h as f64 * w;
+            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
+            for i in 0..n {
+                let (mut sc, mut ss) = (0.0, 0.0);
+                for j in 0..n {
+                    let d = k[(i, j)] - kw * kw * m[(i, j)];
+                    let g = kw * c[(i, j)];
+                    sc += d * x[rc + j] + g * x[rs + j];
+                    ss += d * x[rs + j] - g * x[rc + j];
+                }
+                out[rc + i] += sc;
+                out[rs + i] += ss;
+            }
+        }
+    }
+
+    /// Samples q and q̇ of the nonlinear DOFs over one base period (inverse FFT).
+    fn synthesize(&mut self, x: &[f64], w: f64) {
+        let nt = self.nt;
+        for (l, &d) in self.nl_dofs.iter().enumerate() {
+            for deriv in [false, true] {
+                self.spec
+                    .iter_mut()
+                    .for_each(|z| *z = Complex::new(0.0, 0.0));
+                if !deriv {
+                    self.spec[0] = Complex::new(x[d], 0.0);
+                }
+                for k in 1..=self.h {
+                    let c = x[(2 * k - 1) * self.n + d];
+                    let s = x[2 * k * self.n + d];
+                    self.spec[k] = if deriv {
+                        let kw = k as f64 * w;
+                        Complex::new(0.5 * kw * s, 0.5 * kw * c)
+                    } else {
+                        Complex::new(0.5 * c, -0.5 * s)
+                    };
+                }
+                let out = if deriv {
+                    &mut self.v_t[l * nt..(l + 1) * nt]
+                } else {
+                    &mut self.q_t[l * nt..(l + 1) * nt]
+                };
+                self.ifft
+                    .process_with_scratch(&mut self.spec, out, &mut self.fft_scratch)
+                    .expect("inverse FFT sizes are fixed at construction");
+            }
+        }
+    }
+
+    /// Evaluates element forces (and, when `jac`, their Jacobians) at every sample.
+    fn sample_forces(&mut self, jac: bool) {
+        let nt = self.nt;
+        self.f_t.iter_mut().for_each(|v| *v = 0.0);
+        if jac {
+            self.gq_t.iter_mut().for_each(|v| *v = 0.0);
+            self.gv_t.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let mut ql = [0.0; 8];
+        let mut vl = [0.0; 8];
+        let mut fl = [0.0; 8];
+        let mut kq = [0.0; 64];
+        let mut cq = [0.0; 64];
+        let elements: &[Box<dyn LocalNonlinearity>] = self.system.nonlinear();
+        for (e, el) in elements.iter().enumerate() {
+            let map = &self.elem_map[e];
+            let m = map.len();
+            for j in 0..nt {
+                for (a, &l) in map.iter().enumerate() {
+                    ql[a] = self.q_t[l * nt + j];
+                    vl[a] = self.v_t[l * nt + j];
+                    fl[a] = 0.0;
+                }
+                el.add_force(&ql[..m], &vl[..m], &mut fl[..m]);
+                for (a, &l) in map.iter().enumerate() {
+                    self.f_t[l * nt + j] += fl[a];
+                }
+                if jac {
+                    kq[..m * m].iter_mut().for_each(|v| *v = 0.0);
+                    cq[..m * m].iter_mut().for_each(|v| *v = 0.0);
+                    el.add_jacobian(&ql[..m], &vl[..m], &mut kq[..m * m], &mut cq[..m * m]);
+                    for (ab, &pi) in self.elem_pairs[e].iter().enumerate() {
+                        self.gq_t[pi * nt + j] += kq[ab];
+                        self.gv_t[pi * nt + j] += cq[ab];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds the Fourier coefficients of the sampled nonlinear forces to `out` (forward FFT).
+    fn add_nonlinear_coefficients(&mut self, out: &mut [f64]) {
+        let nt = self.nt;
+        let scale = 1.0 / nt as f64;
+        for (l, &d) in self.nl_dofs.iter().enumerate() {
+            // The FFT overwrites its input; f_t is not needed afterwards.
+            let inp = &mut self.f_t[l * nt..(l + 1) * nt];
+            self.fft
+                .process_with_scratch(inp, &mut self.spec, &mut self.fft_scratch)
+                .expect("forward FFT sizes are fixed at construction");
+            out[d] += self.spec[0].re * scale;
+            for k in 1..=self.h {
+                out[(2 * k - 1) * self.n + d] += 2.0 * self.spec[k].re * scale;
+                out[2 * k * self.n + d] -= 2.0 * self.spec[k].im * scale;
+            }
+        }
+    }
+
+    /// Adds into `jac` the AFT blocks Σ_j P_r(t_j) g(t_j) φ_c(t_j) for the sampled element
+    /// Jacobians: ∂f/∂q with φ, plus ∂f/∂q̇ with w φ̇ (`with_velocity_derivative`) or with φ
+    /// (the Hill λ-term, `!with_velocity_derivative`, where only ∂f/∂q̇ is used).
+    fn add_aft_blocks(&mut self, w: f64, mut jac: MatMut<'_, f64>, hill_velocity_term: bool) {
+        let nt = self.nt;
+        let nb = 2 * self.h + 1;
+        for (pi, &(a, b)) in self.pairs.iter().enumerate() {
+            let (da, db) = (self.nl_dofs[a], self.nl_dofs[b]);
+            let gq = &self.gq_t[pi * nt..(pi + 1) * nt];
+            let gv = &self.gv_t[pi * nt..(pi + 1) * nt];
+            for c in 0..nb {
+                for j in 0..nt {
+                    self.tmp[(c, j)] = if hill_velocity_term {
+                        gv[j] * self.basis[(c, j)]
+                    } else if self.velocity {
+                        gq[j] * self.basis[(c, j)] + w * gv[j] * self.basis_dot[(c, j)]
+                    } else {
+                        gq[j] * self.basis[(c, j)]
+                    };
+                }
+            }
+            for r in 0..nb {
+                for c in 0..nb {
+                    let mut s = 0.0;
+                    for j in 0..nt {
+                        s += self.proj[(r, j)] * self.tmp[(c, j)];
+                    }
+                    jac[(r * self.n + da, c * self.n + db)] += s;
+                }
+            }
+        }
+    }
+
+    /// ∂F/∂ω at fixed coefficients (analytic for the linear part, the velocity-dependent
+    /// nonlinear part by central differences in ω).
+    pub fn dfdomega_into(&mut self, x: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let w = self.omega / self.nu as f64;
+        let dw = 1.0 / self.nu as f64;
+        let (m, c) = (self.system.mass(), self.system.damping());
+        let n = self.n;
+        for h in 1..=self.h {
+            let k = h as f64;
+            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
+            for i in 0..n {
+                let (mut sc, mut ss) = (0.0, 0.0);
+                for j in 0..n {
+                    let dd = -2.0 * k * k * w * m[(i, j)];
+                    let dg = k * c[(i, j)];
+                    sc += dd * x[rc + j] + dg * x[rs + j];
+                    ss += dd * x[rs + j] - dg * x[rc + j];
+                }
+                out[rc + i] += sc * dw;
+                out[rs + i] += ss * dw;
+            }
+        }
+        if self.velocity {
+            let nd = self.dim();
+            let hstep = crate::system::fd_step(w);
+            let mut fp = vec![0.0; nd];
+            let mut fm = vec![0.0; nd];
+            self.synthesize(x, w + hstep);
+            self.sample_forces(false);
+            self.add_nonlinear_coefficients(&mut fp);
+            self.synthesize(x, w - hstep);
+            self.sample_forces(false);
+            self.add_nonlinear_coefficients(&mut fm);
+            for i in 0..nd {
+                out[i] += (fp[i] - fm[i]) / (2.0 * hstep) * dw;
+            }
+        }
+    }
+
+    /// The three Hill matrices of the quadratic eigenproblem (Δ₂ λ² + Δ₁ λ + Δ₀) v = 0 at the
+    /// solution `x`: Δ₀ = ∂F/∂x, Δ₁ = 2(I⊗M)D + I⊗C + [∂f/∂q̇], Δ₂ = I⊗M, with D the time
+    /// derivative on the coefficients (von Groll & Ewins 2001; Lazarus & Thomas 2010).
+    pub fn hill_matrices(&mut self, x: &[f64], p: f64) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+        let nd = self.dim();
+        let mut d0 = Mat::zeros(nd, nd);
+        self.jacobian_into(x, p, d0.as_mut());
+        let w = self.base_frequency(p);
+        let n = self.n;
+        let mut d1 = Mat::zeros(nd, nd);
+        let mut d2 = Mat::zeros(nd, nd);
+        let (m, c) = (self.system.mass().clone(), self.system.damping().clone());
+        for blk in 0..(2 * self.h + 1) {
+            for i in 0..n {
+                for j in 0..n {
+                    d2[(blk * n + i, blk * n + j)] = m[(i, j)];
+                    d1[(blk * n + i, blk * n + j)] = c[(i, j)];
+                }
+            }
+        }
+        for h in 1..=self.h {
+            let kw = h as f64 * w;
+            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
+            for i in 0..n {
+                for j in 0..n {
+                    // (D x): c'_k = k w s_k, s'_k = −k w c_k.
+                    d1[(rc + i, rs + j)] += 2.0 * kw * m[(i, j)];
+                    d1[(rs + i, rc + j)] -= 2.0 * kw * m[(i, j)];
+                }
+            }
+        }
+        if self.velocity {
+            // gq/gv are still those sampled by jacobian_into at x.
+            self.add_aft_blocks(w, d1.as_mut(), true);
+        }
+        (d0, d1, d2)
+    }
+}
+
+impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
+    fn dim(&self) -> usize {
+        self.n * (2 * self.h + 1)
+    }
+
+    fn residual_into(&mut self, x: &[f64], p: f64, out: &mut [f64]) {
+        self.apply_param(p);
+        let w = self.base_frequency(p);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        self.add_linear(x, w, out);
+        self.add_forcing(out, 1.0);
+        if !self.nl_dofs.is_empty() {
+            self.synthesize(x, w);
+            self.sample_forces(false);
+            self.add_nonlinear_coefficients(out);
+        }
+    }
+
+    fn jacobian_into(&mut self, x: &[f64], p: f64, mut jac: MatMut<'_, f64>) {
+        self.apply_param(p);
+        let w = self.base_frequency(p);
+        self.linear_into(w, jac.rb_mut());
+        if !self.nl_dofs.is_empty() {
+            self.synthesize(x, w);
+            self.sample_forces(true);
+            self.add_aft_blocks(w, jac, false);
+        }
+    }
+
+    fn dfdp_into(&mut self, x: &[f64], p: f64, out: &mut [f64]) {
+        if self.param.is_omega() {
+            self.omega = p;
+            self.dfdomega_into(x, out);
+        } else {
+            let n = self.dim();
+            let h = crate::system::fd_step(p);
+            let mut fm = vec![0.0; n];
+            self.residual_into(x, p + h, out);
+            self.residual_into(x, p - h, &mut fm);
+            for i in 0..n {
+                out[i] = (out[i] - fm[i]) / (2.0 * h);
+            }
+            self.apply_param(p);
+        }
+    }
+
+    fn floquet_multipliers(&mut self, x: &[f64], p: f64) -> Option<Vec<crate::linalg::C64>> {
+        super::hill::floquet_multipliers(self, x, p)
+    }
+}
+
+use faer::reborrow::ReborrowMut;

@@ -1,0 +1,83 @@
+//! Measures of a periodic response given by its Fourier coefficients (c₀, c₁, s₁, …, c_H, s_H).
+
+use std::f64::consts::PI;
+
+/// q(θ), q'(θ), q''(θ) with θ = w t, derivatives with respect to θ.
+fn eval(coef: &[f64], theta: f64) -> (f64, f64, f64) {
+    let h = (coef.len() - 1) / 2;
+    let (mut q, mut dq, mut ddq) = (coef[0], 0.0, 0.0);
+    for k in 1..=h {
+        let kf = k as f64;
+        let (s, c) = (kf * theta).sin_cos();
+        let (a, b) = (coef[2 * k - 1], coef[2 * k]);
+        q += a * c + b * s;
+        dq += kf * (-a * s + b * c);
+        ddq -= kf * kf * (a * c + b * s);
+    }
+    (q, dq, ddq)
+}
+
+/// The true maximum over one period of |q(t)|: sampled on a grid of 16 (H + 1) points, then
+/// refined by Newton's method on q'(θ) = 0 around the best sample (converges to machine
+/// precision for smooth q, so the event amplitudes are not limited by the AFT sampling).
+pub fn peak_amplitude(coef: &[f64]) -> f64 {
+    let h = (coef.len() - 1) / 2;
+    if h == 0 {
+        return coef[0].abs();
+    }
+    let m = 16 * (h + 1);
+    let dt = 2.0 * PI / m as f64;
+    let (mut best_t, mut best) = (0.0, -1.0);
+    for j in 0..m {
+        let t = j as f64 * dt;
+        let v = eval(coef, t).0.abs();
+        if v > best {
+            best = v;
+            best_t = t;
+        }
+    }
+    let mut t = best_t;
+    for _ in 0..20 {
+        let (_, d1, d2) = eval(coef, t);
+        if d2 == 0.0 {
+            break;
+        }
+        let step = (d1 / d2).clamp(-dt, dt);
+        t -= step;
+        if step.abs() < 1e-15 {
+            break;
+        }
+    }
+    let refined = eval(coef, t).0.abs();
+    if (t - best_t).abs() <= 1.5 * dt {
+        best.max(refined)
+    } else {
+        best
+    }
+}
+
+/// Amplitude of harmonic k: √(c_k² + s_k²) (k = 0: |c₀|).
+pub fn harmonic_amplitude(coef: &[f64], k: usize) -> f64 {
+    if k == 0 {
+        coef[0].abs()
+    } else {
+        coef[2 * k - 1].hypot(coef[2 * k])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_of_two_harmonics_matches_dense_search() {
+        // q = 0.1 + cos θ + 0.3 sin 3θ: reference maximum by a 10⁶-point search.
+        let coef = [0.1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.3];
+        let mut best = 0.0f64;
+        for j in 0..1_000_000 {
+            let t = 2.0 * PI * j as f64 / 1e6;
+            best = best.max(eval(&coef, t).0.abs());
+        }
+        assert!((peak_amplitude(&coef) - best).abs() < 1e-10);
+    }
+}

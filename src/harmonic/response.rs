@@ -1,0 +1,208 @@
+//! Response curves: harmonic balance continued in ω (frequency response) or in any named
+//! parameter, with amplitudes and located events in physical terms.
+
+use super::balance::{HarmonicBalance, HarmonicOptions};
+use super::measure::peak_amplitude;
+use crate::continuation::{Branch, ContinuationOptions, Palc};
+use crate::system::{Observer, ParamId, SecondOrderSystem, Stats, Status};
+use serde::{Deserialize, Serialize};
+
+/// Version of the JSON layout of [`ResponseCurve`].
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// One point of a response curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    /// Continuation parameter value.
+    pub parameter: f64,
+    /// max over one period of |q| at the response DOF [m or rad].
+    pub amplitude: f64,
+    /// max over one period of |q_i| for every DOF i.
+    pub amplitudes: Vec<f64>,
+    /// Stability by Hill's method, when computed.
+    pub stable: Option<bool>,
+    /// Floquet multipliers (re, im).
+    pub multipliers: Vec<[f64; 2]>,
+    /// Index into `events` when this point is a located special point.
+    pub event: Option<usize>,
+    /// Fourier coefficients, block by block [c₀ | c₁ | s₁ | …], n DOFs per block.
+    pub coefficients: Vec<f64>,
+}
+
+/// A special point in physical terms.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurveEvent {
+    /// `fold`, `branch_point`, `period_doubling`, `neimark_sacker`, `hopf`, `cusp`.
+    pub kind: String,
+    /// Continuation parameter at the event.
+    pub parameter: f64,
+    /// The plotted measure at the event (true max |q| at the response DOF).
+    pub amplitude: f64,
+    /// Index of the event's point in `points`.
+    pub point: usize,
+    /// Located to the arclength tolerance (true) or only bracketed.
+    pub located: bool,
+    /// The crossing Floquet multiplier, when known.
+    pub multiplier: Option<[f64; 2]>,
+}
+
+/// A response curve: the result of `frf` and `continuation` analyses.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResponseCurve {
+    /// Layout version of this file.
+    pub schema_version: u32,
+    /// `frf` or `continuation`.
+    pub kind: String,
+    /// Continuation parameter name (`omega` for an FRF).
+    pub parameter: String,
+    /// ω [rad/s] when it is held fixed (continuation in another parameter).
+    pub omega: Option<f64>,
+    /// The DOF whose amplitude is plotted.
+    pub response_dof: usize,
+    /// Number of DOFs.
+    pub ndof: usize,
+    /// Highest harmonic H.
+    pub harmonics: usize,
+    /// Subharmonic order ν.
+    pub subharmonic: usize,
+    /// AFT samples per period.
+    pub samples: usize,
+    /// Points in order along the branch.
+    pub points: Vec<CurvePoint>,
+    /// Located special points.
+    pub events: Vec<CurveEvent>,
+    /// How the run ended.
+    pub status: Status,
+    /// Work counters.
+    pub stats: Stats,
+}
+
+/// Per-DOF max |q| of an HB state with `n` DOFs.
+pub fn dof_amplitudes(state: &[f64], n: usize) -> Vec<f64> {
+    let nb = state.len() / n;
+    (0..n)
+        .map(|d| {
+            let c: Vec<f64> = (0..nb).map(|b| state[b * n + d]).collect();
+            peak_amplitude(&c)
+        })
+        .collect()
+}
+
+/// Converts a branch of HB states into a response curve.
+pub fn curve_from_branch(
+    branch: Branch,
+    kind: &str,
+    omega: Option<f64>,
+    response_dof: usize,
+    n: usize,
+    hb: &HarmonicOptions,
+) -> ResponseCurve {
+    let points: Vec<CurvePoint> = branch
+        .points
+        .into_iter()
+        .map(|p| {
+            let amplitudes = dof_amplitudes(&p.state, n);
+            CurvePoint {
+                parameter: p.parameter,
+                amplitude: amplitudes[response_dof],
+                amplitudes,
+                stable: p.stable,
+                multipliers: p.multipliers,
+                event: p.event,
+                coefficients: p.state,
+            }
+        })
+        .collect();
+    let events = branch
+        .events
+        .iter()
+        .map(|e| CurveEvent {
+            kind: e.kind.name().to_string(),
+            parameter: e.parameter,
+            amplitude: points[e.point].amplitude,
+            point: e.point,
+            located: e.located,
+            multiplier: e.multiplier,
+        })
+        .collect();
+    ResponseCurve {
+        schema_version: SCHEMA_VERSION,
+        kind: kind.into(),
+        parameter: branch.parameter,
+        omega,
+        response_dof,
+        ndof: n,
+        harmonics: hb.harmonics,
+        subharmonic: hb.subharmonic,
+        samples: hb.sample_count(),
+        points,
+        events,
+        status: branch.status,
+        stats: branch.stats,
+    }
+}
+
+/// Continues the HB response of `system` in `param` from `from` to `to` (ω held at `omega`
+/// unless `param` is ω), starting from the linear response.
+#[allow(clippy::too_many_arguments)]
+pub fn continue_response<S: SecondOrderSystem>(
+    system: S,
+    hb_opts: &HarmonicOptions,
+    opts: &ContinuationOptions,
+    param: ParamId,
+    from: f64,
+    to: f64,
+    omega: f64,
+    response_dof: usize,
+    observer: &mut dyn Observer,
+) -> ResponseCurve {
+    let n = system.ndof();
+    let is_omega = param.is_omega();
+    let mut hb = HarmonicBalance::new(system, hb_opts, param.clone(), omega);
+    let u0 = hb.linear_guess(from);
+    let mut opts = opts.clone();
+    if opts.state_scale == 0.0 {
+        opts.state_scale = response_scale(&mut hb, from, to, &u0);
+    }
+    let branch = Palc::new(&mut hb, opts, from, to, &param.0, observer).run(u0);
+    let kind = if is_omega { "frf" } else { "continuation" };
+    curve_from_branch(
+        branch,
+        kind,
+        (!is_omega).then_some(omega),
+        response_dof,
+        n,
+        hb_opts,
+    )
+}
+
+/// A response scale for the arclength metric: the largest linear response over a coarse
+/// sweep of the range (so the resonance peak, not the start, sets the scale).
+fn response_scale<S: SecondOrderSystem>(
+    hb: &mut HarmonicBalance<S>,
+    from: f64,
+    to: f64,
+    u0: &[f64],
+) -> f64 {
+    let mut s = crate::linalg::norm_inf(u0);
+    let samples = if hb.dim_small() { 24 } else { 4 };
+    for i in 1..=samples {
+        let p = from + (to - from) * i as f64 / samples as f64;
+        let g = hb.linear_guess(p);
+        let m = crate::linalg::norm_inf(&g);
+        if m.is_finite() {
+            s = s.max(m);
+        }
+    }
+    hb.apply_param(from);
+    // The linear peak of a lightly damped system overstates a nonlinear one; a third of it
+    // keeps the amplitude visible in the metric.
+    (s / 3.0).max(crate::linalg::norm_inf(u0)).max(1e-300)
+}
+
+impl<S: SecondOrderSystem> HarmonicBalance<S> {
+    fn dim_small(&self) -> bool {
+        use crate::system::Residual;
+        self.dim() <= 200
+    }
+}

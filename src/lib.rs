@@ -1,0 +1,37 @@
+//! # whirl
+//!
+//! Nonlinear dynamics of rotating machinery and flexible structures. A model (matrices plus
+//! local nonlinear elements) feeds harmonic balance; pseudo-arclength continuation follows its
+//! periodic responses in frequency or in any named parameter, with Hill stability and located
+//! folds, branch points, period doublings and Neimark–Sacker points; results are written as
+//! CSV + JSON and plotted to SVG/PNG.
+//!
+//! Workflow: build a [`models::MechanicalModel`], wrap it in
+//! [`harmonic::HarmonicBalance`] (a [`system::Residual`]), continue it with
+//! [`continuation::Palc`]; or let [`harmonic::response`] do all three.
+//!
+//! ```
+//! use whirl::harmonic::{response, HarmonicOptions};
+//! use whirl::continuation::ContinuationOptions;
+//! use whirl::system::{ParamId, Silent};
+//!
+//! // x'' + 0.05 x' + x + 0.3 x³ = 0.2 cos(ω t), ω from 0.6 to 2.0 rad/s.
+//! let duffing = whirl::models::duffing(1.0, 0.05, 1.0, 0.3, 0.2);
+//! let curve = response::continue_response(
+//!     duffing, &HarmonicOptions::default(), &ContinuationOptions::default(),
+//!     ParamId::omega(), 0.6, 2.0, 0.0, 0, &mut Silent);
+//! assert!(curve.status.is_success());
+//! let folds = curve.events.iter().filter(|e| e.kind == "fold").count();
+//! assert_eq!(folds, 2);
+//! ```
+
+// Index loops read like the equations in numeric kernels; keep them.
+#![allow(clippy::needless_range_loop)]
+
+pub mod continuation;
+pub mod harmonic;
+pub mod linalg;
+pub mod models;
+pub mod plot;
+pub mod study;
+pub mod system;

@@ -1,0 +1,191 @@
+//! The few dense kernels whirl uses, on faer: a reusable LU with partial pivoting (factor once,
+//! solve many right-hand sides, sign of the determinant for bifurcation tests) and the
+//! eigenvalues of a general real matrix.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::perm::PermRef;
+use faer::{Mat, MatMut, MatRef, Par};
+
+/// Complex number used for eigenvalues and Floquet multipliers.
+pub type C64 = faer::complex::Complex<f64>;
+
+/// Make faer single-threaded: on two cores its threads lose to rayon across sweep points.
+pub fn init_single_threaded() {
+    faer::set_global_parallelism(Par::Seq);
+}
+
+/// A dense LU factorisation P A = L U whose storage is reused across factorisations of
+/// matrices of the same size (Newton iterations, continuation steps).
+pub struct Lu {
+    lu: Mat<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    transpositions: usize,
+    stack: MemBuffer,
+}
+
+impl Lu {
+    /// Storage for `n × n` factorisations.
+    pub fn new(n: usize) -> Self {
+        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq))
+            .or(solve::solve_transpose_in_place_scratch::<usize, f64>(
+                n,
+                1,
+                Par::Seq,
+            ));
+        Lu {
+            lu: Mat::zeros(n, n),
+            perm: vec![0; n],
+            perm_inv: vec![0; n],
+            transpositions: 0,
+            stack: MemBuffer::new(req),
+        }
+    }
+
+    /// Dimension of the factorised matrix.
+    pub fn dim(&self) -> usize {
+        self.lu.nrows()
+    }
+
+    /// Factorises `a` (copied into the internal storage).
+    pub fn factor(&mut self, a: MatRef<'_, f64>) {
+        self.lu.copy_from(a);
+        self.factor_stored();
+    }
+
+    /// Mutable access to the storage, to assemble a matrix in place before [`Lu::factor_stored`].
+    pub fn storage_mut(&mut self) -> MatMut<'_, f64> {
+        self.lu.as_mut()
+    }
+
+    /// Factorises the matrix currently held in the storage.
+    pub fn factor_stored(&mut self) {
+        let (info, _) = factor::lu_in_place(
+            self.lu.as_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+            Default::default(),
+        );
+        self.transpositions = info.transposition_count;
+    }
+
+    /// Solves A x = b in place (`b` becomes x).
+    pub fn solve_in_place(&mut self, b: &mut [f64]) {
+        let n = b.len();
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
+    }
+
+    /// Solves Aᵀ x = b in place.
+    pub fn solve_transpose_in_place(&mut self, b: &mut [f64]) {
+        let n = b.len();
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_transpose_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
+    }
+
+    /// Sign of det A (−1, 0 or +1), from the diagonal of U and the pivot parity.
+    pub fn det_sign(&self) -> f64 {
+        let mut s = if self.transpositions % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
+        for i in 0..self.dim() {
+            let d = self.lu[(i, i)];
+            if d == 0.0 {
+                return 0.0;
+            }
+            if d < 0.0 {
+                s = -s;
+            }
+        }
+        s
+    }
+
+    /// ln |det A| (−∞ for a singular matrix).
+    pub fn log_abs_det(&self) -> f64 {
+        (0..self.dim()).map(|i| self.lu[(i, i)].abs().ln()).sum()
+    }
+
+    /// Smallest |U_ii| relative to the largest: a cheap singularity indicator.
+    pub fn pivot_ratio(&self) -> f64 {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for i in 0..self.dim() {
+            let d = self.lu[(i, i)].abs();
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        if hi == 0.0 {
+            0.0
+        } else {
+            lo / hi
+        }
+    }
+}
+
+/// Eigenvalues of a general real square matrix.
+pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
+    if a.nrows() <= 96 {
+        let m = nalgebra::DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+        let ev = m.complex_eigenvalues();
+        return Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect());
+    }
+    a.eigenvalues().ok()
+}
+
+/// Infinity norm of a vector.
+pub fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Euclidean norm of a vector.
+pub fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Dot product.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solves_and_signs() {
+        // A with det = -2 (hand computed): [[0,1],[2,3]] → det = 0*3 - 1*2 = -2.
+        let a = Mat::from_fn(2, 2, |i, j| [[0.0, 1.0], [2.0, 3.0]][i][j]);
+        let mut lu = Lu::new(2);
+        lu.factor(a.as_ref());
+        assert_eq!(lu.det_sign(), -1.0);
+        let mut b = [1.0, 5.0];
+        lu.solve_in_place(&mut b);
+        // x = [1, 1]: 0+1 = 1, 2+3 = 5.
+        assert!((b[0] - 1.0).abs() < 1e-14 && (b[1] - 1.0).abs() < 1e-14);
+        let mut c = [2.0, 4.0];
+        lu.solve_transpose_in_place(&mut c);
+        // Aᵀ = [[0,2],[1,3]]: 2 y = 2 → y=1; x + 3 = 4 → x = 1.
+        assert!((c[0] - 1.0).abs() < 1e-14 && (c[1] - 1.0).abs() < 1e-14);
+    }
+}

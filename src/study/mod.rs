@@ -1,0 +1,57 @@
+//! Study files: schema (serde), resolve/validate, run, output writers.
+
+pub mod error;
+pub mod resolve;
+pub mod run;
+pub mod schema;
+
+pub use error::StudyError;
+pub use resolve::{load, resolve, Study};
+pub use run::{replot, run, Summary};
+
+/// One line per model kind, analysis kind and nonlinear element kind, for `whirl list`.
+pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
+    vec![
+        (
+            "model",
+            "mechanical",
+            "M q'' + C q' + K q + f_nl(q, q') = amplitude·cos(ω t), dense symmetric matrices",
+        ),
+        (
+            "model",
+            "duffing",
+            "m x'' + c x' + k x + cubic·x³ = force·cos(ω t)",
+        ),
+        (
+            "analysis",
+            "frf",
+            "harmonic-balance response continued in ω, Hill stability, located events",
+        ),
+        (
+            "analysis",
+            "continuation",
+            "harmonic-balance response continued in any named parameter at fixed ω",
+        ),
+        (
+            "analysis",
+            "fold_curve",
+            "a fold followed in (ω, second parameter), cusps located",
+        ),
+        (
+            "element",
+            "cubic_spring",
+            "f = coefficient·δ³ on `dof` or between `dofs = [i, j]`",
+        ),
+        (
+            "element",
+            "polynomial_spring",
+            "f = c1·δ + c2·δ² + c3·δ³ + … (`coefficients`)",
+        ),
+        (
+            "element",
+            "unilateral_spring",
+            "f = stiffness·(δ − gap) when δ > gap, else 0 (contact)",
+        ),
+        ("element", "quadratic_damper", "f = coefficient·δ'·|δ'|"),
+    ]
+}

@@ -1,0 +1,461 @@
+//! Parse and validate a study file into a plain, checked configuration. Nothing runs and
+//! nothing is written until this has succeeded for the whole file.
+
+use super::error::{Seg, Source, StudyError};
+use super::schema::{AnalysisSpec, ElementSpec, ModelSpec, StudyFile};
+use crate::models::nonlinear::{Attachment, PolynomialSpring, QuadraticDamper, UnilateralSpring};
+use crate::models::{duffing, MechanicalModel};
+use crate::path;
+use crate::system::{LocalNonlinearity, ParamId, SecondOrderSystem};
+use faer::Mat;
+
+/// A study that passed every check.
+pub struct Study {
+    /// The study name (a plain file name).
+    pub name: String,
+    /// The model.
+    pub model: MechanicalModel,
+    /// The analyses in file order.
+    pub analyses: Vec<AnalysisSpec>,
+}
+
+/// Reads, parses and validates a study file.
+pub fn load(file: &str) -> Result<Study, StudyError> {
+    let text = std::fs::read_to_string(file).map_err(|e| StudyError {
+        file: file.to_string(),
+        line: 1,
+        col: 1,
+        message: format!("cannot read the study file: {e}"),
+    })?;
+    resolve(file, &text)
+}
+
+/// Parses and validates study-file text (`file` names it in messages).
+pub fn resolve(file: &str, text: &str) -> Result<Study, StudyError> {
+    let src = Source::new(file, text);
+    let spec: StudyFile = toml::from_str(text).map_err(|e| serde_error(&src, &e))?;
+    validate_name(&src, &spec.name, &path!["name"], "study name")?;
+    let model = build_model(&src, &spec.model)?;
+    let n = model.ndof();
+    let mut names: Vec<&str> = Vec::new();
+    for (i, a) in spec.analysis.iter().enumerate() {
+        validate_analysis(&src, i, a, &model, n)?;
+        if names.contains(&a.name()) {
+            return Err(src.at(
+                &path!["analysis", i, "name"],
+                format!(
+                    "duplicate analysis name `{}`; expected unique names",
+                    a.name()
+                ),
+            ));
+        }
+        names.push(a.name());
+    }
+    if spec.analysis.is_empty() {
+        return Err(src.at(&[], "expected at least one [[analysis]] table"));
+    }
+    Ok(Study {
+        name: spec.name,
+        model,
+        analyses: spec.analysis,
+    })
+}
+
+/// Maps a deserialisation error to file:line:col. Errors inside `kind`-tagged tables come
+/// back from serde with the table's span only; the offending key is then found in that table
+/// from the name (unknown field) or the value (invalid type or value) the message quotes.
+fn serde_error(src: &Source<'_>, e: &toml::de::Error) -> StudyError {
+    let msg = e.message().trim().to_string();
+    let span = e.span().unwrap_or(0..0);
+    let text = src.text;
+    // The table region: from the span start to the next table header (or the span end).
+    let start = span.start.min(text.len());
+    let mut end = span.end.min(text.len()).max(start);
+    if let Some(next) = text[start..]
+        .match_indices("\n[")
+        .map(|(i, _)| start + i)
+        .find(|&i| i > start + 1)
+    {
+        end = end.max(next);
+    } else {
+        end = text.len();
+    }
+    let region = &text[start..end];
+    let needle: Option<(String, bool)> = if let Some(key) = msg
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+    {
+        Some((key.to_string(), true))
+    } else if let Some(rest) = msg
+        .strip_prefix("invalid type: ")
+        .or_else(|| msg.strip_prefix("invalid value: "))
+    {
+        quoted_value(rest).map(|v| (v, false))
+    } else {
+        None
+    };
+    let mut offset = span.start;
+    if let Some((needle, is_key)) = needle {
+        if let Some(at) = find_assignment(region, &needle, is_key) {
+            offset = start + at;
+        }
+    }
+    src.at_offset(offset, msg)
+}
+
+/// The literal a serde message quotes: `string "x"` → `"x"`, ``integer `5` `` → `5`.
+fn quoted_value(rest: &str) -> Option<String> {
+    if let Some(r) = rest.strip_prefix("string \"") {
+        return r.split('"').next().map(|v| format!("\"{v}\""));
+    }
+    let r = rest.split_once('`')?.1;
+    r.split('`').next().map(|v| v.to_string())
+}
+
+/// Offset in `region` of `key =` (is_key) or of `= value`, at a word boundary.
+fn find_assignment(region: &str, needle: &str, is_key: bool) -> Option<usize> {
+    let bytes = region.as_bytes();
+    let mut search = 0;
+    while let Some(pos) = region[search..].find(needle) {
+        let at = search + pos;
+        let ok = if is_key {
+            let before_ok =
+                at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
+            before_ok && region[at + needle.len()..].trim_start().starts_with('=')
+        } else {
+            let after = &region[at + needle.len()..];
+            let after_ok = after
+                .chars()
+                .next()
+                .is_none_or(|c| !(c.is_ascii_alphanumeric() || c == '.' || c == '_'));
+            region[..at].trim_end().ends_with(['=', '[', ',']) && after_ok
+        };
+        if ok {
+            return Some(at);
+        }
+        search = at + needle.len();
+    }
+    None
+}
+
+/// A plain file name: letters, digits, `_`, `-`, `.`, not starting with `.`, no separators.
+fn validate_name(src: &Source<'_>, name: &str, at: &[Seg], what: &str) -> Result<(), StudyError> {
+    let ok = !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    if ok && name != "summary" {
+        Ok(())
+    } else {
+        Err(src.at(
+            at,
+            format!(
+                "{what} `{name}` is not a plain file name; expected letters, digits, `_`, `-` \
+                 or `.` (no path separators, no leading `.`, not `summary`)"
+            ),
+        ))
+    }
+}
+
+fn finite(src: &Source<'_>, v: f64, at: &[Seg]) -> Result<(), StudyError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(src.at(at, format!("expected a finite number, found {v}")))
+    }
+}
+
+/// A square, symmetric, finite matrix of size n (n from the first matrix when `None`).
+fn matrix(
+    src: &Source<'_>,
+    rows: &[Vec<f64>],
+    key: &str,
+    n: Option<usize>,
+) -> Result<Mat<f64>, StudyError> {
+    let size = n.unwrap_or(rows.len());
+    if rows.is_empty() || rows.len() != size {
+        return Err(src.at(
+            &path!["model", key],
+            format!(
+                "expected a {size}×{size} matrix (one row per DOF), found {} rows",
+                rows.len()
+            ),
+        ));
+    }
+    for (i, r) in rows.iter().enumerate() {
+        if r.len() != size {
+            return Err(src.at(
+                &path!["model", key, i],
+                format!(
+                    "expected a square matrix: row {i} has {} entries, expected {size}",
+                    r.len()
+                ),
+            ));
+        }
+        for (j, &v) in r.iter().enumerate() {
+            finite(src, v, &path!["model", key, i, j])?;
+        }
+    }
+    for i in 0..size {
+        for j in 0..i {
+            let (a, b) = (rows[i][j], rows[j][i]);
+            if (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(f64::MIN_POSITIVE) {
+                return Err(src.at(
+                    &path!["model", key, i, j],
+                    format!("expected a symmetric matrix: [{i}][{j}] = {a} but [{j}][{i}] = {b}"),
+                ));
+            }
+        }
+    }
+    Ok(Mat::from_fn(size, size, |i, j| rows[i][j]))
+}
+
+fn positive_definite(m: &Mat<f64>) -> bool {
+    m.llt(faer::Side::Lower).is_ok()
+}
+
+fn build_model(src: &Source<'_>, spec: &ModelSpec) -> Result<MechanicalModel, StudyError> {
+    match spec {
+        ModelSpec::Duffing {
+            mass,
+            damping,
+            stiffness,
+            cubic,
+            force,
+        } => {
+            for (k, v) in [
+                ("mass", *mass),
+                ("damping", *damping),
+                ("stiffness", *stiffness),
+                ("cubic", *cubic),
+                ("force", *force),
+            ] {
+                finite(src, v, &path!["model", k])?;
+            }
+            if *mass <= 0.0 {
+                return Err(src.at(&path!["model", "mass"], "expected a mass > 0 [kg]"));
+            }
+            Ok(duffing(*mass, *damping, *stiffness, *cubic, *force))
+        }
+        ModelSpec::Mechanical {
+            mass,
+            damping,
+            stiffness,
+            nonlinear,
+            forcing,
+        } => {
+            let m = matrix(src, mass, "mass", None)?;
+            let n = m.nrows();
+            if !positive_definite(&m) {
+                return Err(src.at(
+                    &path!["model", "mass"],
+                    "expected a positive-definite mass matrix",
+                ));
+            }
+            let c = match damping {
+                Some(d) => matrix(src, d, "damping", Some(n))?,
+                None => Mat::zeros(n, n),
+            };
+            let k = matrix(src, stiffness, "stiffness", Some(n))?;
+            if forcing.amplitude.len() != n {
+                return Err(src.at(
+                    &path!["model", "forcing", "amplitude"],
+                    format!(
+                        "expected {n} forcing amplitudes (one per DOF), found {}",
+                        forcing.amplitude.len()
+                    ),
+                ));
+            }
+            for (i, &f) in forcing.amplitude.iter().enumerate() {
+                finite(src, f, &path!["model", "forcing", "amplitude", i])?;
+            }
+            let mut elements: Vec<Box<dyn LocalNonlinearity>> = Vec::new();
+            for (e, el) in nonlinear.iter().enumerate() {
+                elements.push(build_element(src, e, el, n)?);
+            }
+            Ok(MechanicalModel::new(
+                m,
+                c,
+                k,
+                elements,
+                forcing.amplitude.clone(),
+            ))
+        }
+    }
+}
+
+fn build_element(
+    src: &Source<'_>,
+    e: usize,
+    el: &ElementSpec,
+    n: usize,
+) -> Result<Box<dyn LocalNonlinearity>, StudyError> {
+    let at = |k: &str| path!["model", "nonlinear", e, k];
+    let at_el = path!["model", "nonlinear", e];
+    let attach = match el.attachment() {
+        (Some(d), None) => {
+            if d >= n {
+                return Err(src.at(
+                    &at("dof"),
+                    format!("DOF {d} does not exist; expected 0..{}", n - 1),
+                ));
+            }
+            Attachment::Grounded(d)
+        }
+        (None, Some([i, j])) => {
+            for d in [i, j] {
+                if d >= n {
+                    return Err(src.at(
+                        &at("dofs"),
+                        format!("DOF {d} does not exist; expected 0..{}", n - 1),
+                    ));
+                }
+            }
+            if i == j {
+                return Err(src.at(&at("dofs"), "expected two different DOFs"));
+            }
+            Attachment::Between(i, j)
+        }
+        _ => return Err(src.at(
+            &at_el,
+            "expected exactly one of `dof = i` (grounded) or `dofs = [i, j]` (between two DOFs)",
+        )),
+    };
+    Ok(match el {
+        ElementSpec::CubicSpring { coefficient, .. } => {
+            finite(src, *coefficient, &at("coefficient"))?;
+            Box::new(PolynomialSpring::cubic(attach, *coefficient))
+        }
+        ElementSpec::PolynomialSpring { coefficients, .. } => {
+            if coefficients.is_empty() {
+                return Err(src.at(
+                    &at("coefficients"),
+                    "expected at least one coefficient [c1, c2, …]",
+                ));
+            }
+            for (k, &c) in coefficients.iter().enumerate() {
+                finite(src, c, &path!["model", "nonlinear", e, "coefficients", k])?;
+            }
+            Box::new(PolynomialSpring::new(attach, coefficients.clone()))
+        }
+        ElementSpec::UnilateralSpring {
+            gap,
+            stiffness,
+            smoothing,
+            ..
+        } => {
+            finite(src, *smoothing, &at("smoothing"))?;
+            if *smoothing < 0.0 {
+                return Err(src.at(&at("smoothing"), "expected a smoothing length ≥ 0 [m]"));
+            }
+            finite(src, *gap, &at("gap"))?;
+            finite(src, *stiffness, &at("stiffness"))?;
+            if *gap < 0.0 {
+                return Err(src.at(&at("gap"), "expected a gap ≥ 0 [m]"));
+            }
+            if *stiffness < 0.0 {
+                return Err(src.at(&at("stiffness"), "expected a contact stiffness ≥ 0 [N/m]"));
+            }
+            Box::new(UnilateralSpring::new(attach, *gap, *stiffness).with_smoothing(*smoothing))
+        }
+        ElementSpec::QuadraticDamper { coefficient, .. } => {
+            finite(src, *coefficient, &at("coefficient"))?;
+            Box::new(QuadraticDamper::new(attach, *coefficient))
+        }
+    })
+}
+
+fn validate_analysis(
+    src: &Source<'_>,
+    i: usize,
+    a: &AnalysisSpec,
+    model: &MechanicalModel,
+    n: usize,
+) -> Result<(), StudyError> {
+    let at = |k: &str| path!["analysis", i, k];
+    validate_name(src, a.name(), &at("name"), "analysis name")?;
+    let hb = a.harmonic();
+    hb.validate().map_err(|(k, m)| src.at(&at(k), m))?;
+    a.continuation()
+        .validate()
+        .map_err(|(k, m)| src.at(&path!["analysis", i, "continuation", k], m))?;
+    if a.response_dof() >= n {
+        return Err(src.at(
+            &at("response_dof"),
+            format!(
+                "DOF {} does not exist; expected 0..{}",
+                a.response_dof(),
+                n - 1
+            ),
+        ));
+    }
+    for f in model.forcing() {
+        if f.harmonic * hb.subharmonic > hb.harmonics {
+            return Err(src.at(
+                &at("harmonics"),
+                format!(
+                    "the forcing acts at harmonic {} of ω/ν; expected harmonics ≥ {}",
+                    f.harmonic * hb.subharmonic,
+                    f.harmonic * hb.subharmonic
+                ),
+            ));
+        }
+    }
+    let omega_range = |r: &[f64; 2], key: &str| -> Result<(), StudyError> {
+        finite(src, r[0], &path!["analysis", i, key, 0])?;
+        finite(src, r[1], &path!["analysis", i, key, 1])?;
+        if !(r[0] > 0.0 && r[1] > r[0]) {
+            return Err(src.at(
+                &at(key),
+                format!(
+                    "expected [from, to] with 0 < from < to [rad/s], found [{}, {}]",
+                    r[0], r[1]
+                ),
+            ));
+        }
+        Ok(())
+    };
+    let param_range = |name: &str, r: &[f64; 2]| -> Result<(), StudyError> {
+        if ParamId(name.to_string()).is_omega() {
+            return Err(src.at(
+                &at("parameter"),
+                "`omega` is continued by `kind = \"frf\"`; expected a model parameter",
+            ));
+        }
+        if model.param(&ParamId(name.to_string())).is_none() {
+            return Err(src.at(
+                &at("parameter"),
+                format!(
+                    "unknown parameter `{name}`; expected one of: {}",
+                    model.param_names()[1..].join(", ")
+                ),
+            ));
+        }
+        finite(src, r[0], &path!["analysis", i, "range", 0])?;
+        finite(src, r[1], &path!["analysis", i, "range", 1])?;
+        if r[0] == r[1] {
+            return Err(src.at(
+                &at("range"),
+                "expected [from, to] with from ≠ to (an empty range)",
+            ));
+        }
+        Ok(())
+    };
+    match a {
+        AnalysisSpec::Frf(f) => omega_range(&f.omega, "omega"),
+        AnalysisSpec::Continuation(c) => {
+            param_range(&c.parameter, &c.range)?;
+            finite(src, c.omega, &at("omega"))?;
+            if c.omega <= 0.0 {
+                return Err(src.at(&at("omega"), "expected ω > 0 [rad/s]"));
+            }
+            Ok(())
+        }
+        AnalysisSpec::FoldCurve(f) => {
+            omega_range(&f.omega, "omega")?;
+            param_range(&f.parameter, &f.range)
+        }
+    }
+}

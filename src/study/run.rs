@@ -1,0 +1,350 @@
+//! Run a resolved study and write its outputs: NAME.json, NAME.csv (streamed while the branch
+//! grows), NAME.svg, NAME.png per analysis, and summary.json.
+
+use super::resolve::Study;
+use super::schema::AnalysisSpec;
+use crate::harmonic::fold_curve::{fold_curve, FoldCurve};
+use crate::harmonic::response::{continue_response, dof_amplitudes, ResponseCurve};
+use crate::system::{Observer, ParamId, SecondOrderSystem, Status};
+use serde::Serialize;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One event in summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct SummaryEvent {
+    /// Event kind.
+    pub kind: String,
+    /// Continuation parameter at the event.
+    pub parameter: f64,
+    /// Plotted measure at the event.
+    pub amplitude: f64,
+    /// ω at the event, for fold curves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+}
+
+/// One analysis in summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct SummaryEntry {
+    /// Analysis name.
+    pub name: String,
+    /// Analysis kind.
+    pub kind: String,
+    /// `success` or the failure label.
+    pub status: String,
+    /// The full status.
+    pub detail: Status,
+    /// Wall time [s].
+    pub wall_seconds: f64,
+    /// Files written.
+    pub files: Vec<String>,
+    /// Located special points.
+    pub events: Vec<SummaryEvent>,
+}
+
+/// summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Study name.
+    pub study: String,
+    /// whirl version.
+    pub whirl_version: String,
+    /// Analyses run.
+    pub analyses: Vec<SummaryEntry>,
+}
+
+impl Summary {
+    /// True when every analysis succeeded.
+    pub fn all_succeeded(&self) -> bool {
+        self.analyses.iter().all(|a| a.status == "success")
+    }
+}
+
+/// Output failures (I/O, plotting).
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A plot failed.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Streams rows of a response curve to NAME.csv as points are accepted.
+struct CsvStream<'a> {
+    out: BufWriter<File>,
+    ndof: usize,
+    error: Option<std::io::Error>,
+    progress: &'a mut dyn Observer,
+}
+
+impl CsvStream<'_> {
+    fn header(&mut self, parameter: &str) {
+        let mut h = format!("{parameter},amplitude");
+        for d in 0..self.ndof {
+            h.push_str(&format!(",amp_{d}"));
+        }
+        h.push_str(",stable\n");
+        self.write(h.as_bytes());
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        if self.error.is_none() {
+            if let Err(e) = self.out.write_all(bytes).and_then(|_| self.out.flush()) {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
+fn response_row(parameter: f64, amplitude: f64, amps: &[f64], stable: Option<bool>) -> String {
+    let mut row = format!("{parameter:.12e},{amplitude:.12e}");
+    for a in amps {
+        row.push_str(&format!(",{a:.12e}"));
+    }
+    let s = match stable {
+        Some(true) => "1",
+        Some(false) => "0",
+        None => "",
+    };
+    row.push_str(&format!(",{s}\n"));
+    row
+}
+
+struct StreamObserver<'a, 'b> {
+    csv: &'b mut CsvStream<'a>,
+    response_dof: usize,
+}
+
+impl Observer for StreamObserver<'_, '_> {
+    fn point(&mut self, parameter: f64, state: &[f64], stable: Option<bool>) {
+        let amps = dof_amplitudes(state, self.csv.ndof);
+        let row = response_row(parameter, amps[self.response_dof], &amps, stable);
+        self.csv.write(row.as_bytes());
+        self.csv.progress.point(parameter, state, stable);
+    }
+    fn progress(&mut self, f: f64) {
+        self.csv.progress.progress(f);
+    }
+}
+
+/// Writes `value` as pretty JSON to `path` through a temporary file (never half-written).
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), OutputError> {
+    let tmp = path.with_extension("json.tmp");
+    let text = serde_json::to_string_pretty(value).expect("results serialise");
+    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Runs every analysis (or only `only`) of `study` into `dir`. `progress` sees every point.
+pub fn run(
+    study: &Study,
+    dir: &Path,
+    only: Option<&str>,
+    progress: &mut dyn FnMut(&str) -> Box<dyn Observer>,
+) -> Result<Summary, OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut summary = Summary {
+        study: study.name.clone(),
+        whirl_version: env!("CARGO_PKG_VERSION").to_string(),
+        analyses: Vec::new(),
+    };
+    for a in &study.analyses {
+        if only.is_some_and(|o| o != a.name()) {
+            continue;
+        }
+        let mut obs = progress(a.name());
+        let entry = run_one(study, a, dir, obs.as_mut())?;
+        summary.analyses.push(entry);
+        write_json(&dir.join("summary.json"), &summary)?;
+    }
+    write_json(&dir.join("summary.json"), &summary)?;
+    Ok(summary)
+}
+
+fn run_one(
+    study: &Study,
+    a: &AnalysisSpec,
+    dir: &Path,
+    progress: &mut dyn Observer,
+) -> Result<SummaryEntry, OutputError> {
+    let t0 = Instant::now();
+    let name = a.name();
+    let hb = a.harmonic();
+    let csv_path = dir.join(format!("{name}.csv"));
+    let json_path = dir.join(format!("{name}.json"));
+    let files: Vec<String> = ["json", "csv", "svg", "png"]
+        .iter()
+        .map(|e| format!("{name}.{e}"))
+        .collect();
+    let (status, events) = match a {
+        AnalysisSpec::Frf(_) | AnalysisSpec::Continuation(_) => {
+            let (param, from, to, omega) = match a {
+                AnalysisSpec::Frf(f) => (ParamId::omega(), f.omega[0], f.omega[1], 0.0),
+                AnalysisSpec::Continuation(c) => (
+                    ParamId(c.parameter.clone()),
+                    c.range[0],
+                    c.range[1],
+                    c.omega,
+                ),
+                AnalysisSpec::FoldCurve(_) => unreachable!("matched above"),
+            };
+            let file = File::create(&csv_path).map_err(io_err(&csv_path))?;
+            let mut csv = CsvStream {
+                out: BufWriter::new(file),
+                ndof: study.model.ndof(),
+                error: None,
+                progress,
+            };
+            csv.header(&param.0);
+            let mut obs = StreamObserver {
+                csv: &mut csv,
+                response_dof: a.response_dof(),
+            };
+            let curve = continue_response(
+                study.model.clone(),
+                &hb,
+                a.continuation(),
+                param,
+                from,
+                to,
+                omega,
+                a.response_dof(),
+                &mut obs,
+            );
+            if let Some(e) = csv.error.take() {
+                return Err(OutputError::Io {
+                    path: csv_path.display().to_string(),
+                    source: e,
+                });
+            }
+            write_json(&json_path, &curve)?;
+            render_response(&curve, dir, name)?;
+            let events = curve
+                .events
+                .iter()
+                .map(|e| SummaryEvent {
+                    kind: e.kind.clone(),
+                    parameter: e.parameter,
+                    amplitude: e.amplitude,
+                    omega: None,
+                })
+                .collect();
+            (curve.status, events)
+        }
+        AnalysisSpec::FoldCurve(f) => {
+            let curve = fold_curve(
+                study.model.clone(),
+                &hb,
+                &f.continuation,
+                f.omega,
+                ParamId(f.parameter.clone()),
+                f.range[0],
+                f.range[1],
+                f.fold,
+                f.response_dof,
+                progress,
+            );
+            write_fold_csv(&curve, &csv_path)?;
+            write_json(&json_path, &curve)?;
+            render_fold(&curve, dir, name)?;
+            let events = curve
+                .events
+                .iter()
+                .map(|e| SummaryEvent {
+                    kind: e.kind.clone(),
+                    parameter: e.parameter,
+                    amplitude: e.amplitude,
+                    omega: Some(e.omega),
+                })
+                .collect();
+            (curve.status, events)
+        }
+    };
+    Ok(SummaryEntry {
+        name: name.to_string(),
+        kind: a.kind().to_string(),
+        status: status.label().to_string(),
+        detail: status,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+        files,
+        events,
+    })
+}
+
+fn write_fold_csv(curve: &FoldCurve, path: &Path) -> Result<(), OutputError> {
+    let mut s = format!("omega,{},amplitude\n", curve.parameter);
+    for p in &curve.points {
+        s.push_str(&format!(
+            "{:.12e},{:.12e},{:.12e}\n",
+            p.omega, p.parameter, p.amplitude
+        ));
+    }
+    std::fs::write(path, s).map_err(io_err(path))
+}
+
+/// Renders NAME.svg and NAME.png of a response curve.
+pub fn render_response(curve: &ResponseCurve, dir: &Path, name: &str) -> Result<(), OutputError> {
+    for ext in ["svg", "png"] {
+        crate::plot::response_curve(curve, &dir.join(format!("{name}.{ext}")))?;
+    }
+    Ok(())
+}
+
+/// Renders NAME.svg and NAME.png of a fold curve.
+pub fn render_fold(curve: &FoldCurve, dir: &Path, name: &str) -> Result<(), OutputError> {
+    for ext in ["svg", "png"] {
+        crate::plot::fold_curve(curve, &dir.join(format!("{name}.{ext}")))?;
+    }
+    Ok(())
+}
+
+/// Re-renders the plots of a saved result `DIR/NAME.json` without solving.
+pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
+    let text = std::fs::read_to_string(json).map_err(|e| format!("{}: {e}", json.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a whirl result: {e}", json.display()))?;
+    let dir = json.parent().unwrap_or(Path::new("."));
+    let name = json
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .ok_or_else(|| format!("{}: expected a file NAME.json", json.display()))?;
+    let kind = value.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    match kind {
+        "frf" | "continuation" => {
+            let c: ResponseCurve =
+                serde_json::from_value(value).map_err(|e| format!("{}: {e}", json.display()))?;
+            render_response(&c, dir, name).map_err(|e| e.to_string())?;
+        }
+        "fold_curve" => {
+            let c: FoldCurve =
+                serde_json::from_value(value).map_err(|e| format!("{}: {e}", json.display()))?;
+            render_fold(&c, dir, name).map_err(|e| e.to_string())?;
+        }
+        other => {
+            return Err(format!(
+                "{}: unknown result kind `{other}`; expected frf, continuation or fold_curve",
+                json.display()
+            ))
+        }
+    }
+    Ok(vec![
+        dir.join(format!("{name}.svg")),
+        dir.join(format!("{name}.png")),
+    ])
+}

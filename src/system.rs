@@ -1,0 +1,277 @@
+//! The traits every layer speaks.
+//!
+//! * [`Residual`] — F(u; p) = 0, the single interface behind Newton, pseudo-arclength
+//!   continuation and every bifurcation test.
+//! * [`SecondOrderSystem`] — M q'' + C q' + K q + f_nl(q, q') = f_ext(t), with local
+//!   nonlinear elements and named scalar parameters.
+//! * [`Status`], [`Stats`], [`Observer`] — how a run reports its outcome, its cost and its
+//!   progress without printing.
+
+use faer::{Mat, MatMut};
+use serde::{Deserialize, Serialize};
+
+/// A nonlinear system of `dim()` equations F(u; p) = 0 in `dim()` unknowns `u` and one scalar
+/// parameter `p`.
+///
+/// `residual_into` is required. `jacobian_into` (∂F/∂u) and `dfdp_into` (∂F/∂p) default to
+/// forward finite differences; adapters override them with analytic versions for speed and
+/// accuracy. Methods take `&mut self` so that implementations can keep scratch buffers and never
+/// allocate while being evaluated.
+pub trait Residual {
+    /// Number of equations (= number of unknowns in `u`).
+    fn dim(&self) -> usize;
+
+    /// Writes F(u; p) into `out` (length `dim()`).
+    fn residual_into(&mut self, u: &[f64], p: f64, out: &mut [f64]);
+
+    /// Writes ∂F/∂u into `jac` (`dim() × dim()`). Default: forward differences.
+    fn jacobian_into(&mut self, u: &[f64], p: f64, mut jac: MatMut<'_, f64>) {
+        let n = self.dim();
+        let mut f0 = vec![0.0; n];
+        let mut f1 = vec![0.0; n];
+        let mut v = u.to_vec();
+        self.residual_into(u, p, &mut f0);
+        for j in 0..n {
+            let h = fd_step(u[j]);
+            v[j] = u[j] + h;
+            self.residual_into(&v, p, &mut f1);
+            v[j] = u[j];
+            for i in 0..n {
+                jac[(i, j)] = (f1[i] - f0[i]) / h;
+            }
+        }
+    }
+
+    /// Floquet multipliers of the periodic solution `u` at `p`, for residuals whose zeros are
+    /// periodic orbits (harmonic balance through Hill's method, shooting through the monodromy
+    /// matrix). `None` for residuals without a stability notion.
+    fn floquet_multipliers(&mut self, _u: &[f64], _p: f64) -> Option<Vec<crate::linalg::C64>> {
+        None
+    }
+
+    /// Writes ∂F/∂p into `out`. Default: central differences.
+    fn dfdp_into(&mut self, u: &[f64], p: f64, out: &mut [f64]) {
+        let n = self.dim();
+        let h = fd_step(p);
+        let mut f1 = vec![0.0; n];
+        self.residual_into(u, p + h, out);
+        self.residual_into(u, p - h, &mut f1);
+        for i in 0..n {
+            out[i] = (out[i] - f1[i]) / (2.0 * h);
+        }
+    }
+}
+
+/// Finite-difference step scaled to the magnitude of `x` (√ε relative, absolute floor).
+pub fn fd_step(x: f64) -> f64 {
+    1.5e-8 * x.abs().max(1e-3)
+}
+
+/// Dense Jacobian of a [`Residual`], convenience wrapper over `jacobian_into`.
+pub fn jacobian(r: &mut dyn Residual, u: &[f64], p: f64) -> Mat<f64> {
+    let n = r.dim();
+    let mut j = Mat::zeros(n, n);
+    r.jacobian_into(u, p, j.as_mut());
+    j
+}
+
+/// A nonlinear force element acting on a few DOFs: f = f(q_local, q̇_local) added to the
+/// left-hand side of the equations of motion at `dofs()`.
+pub trait LocalNonlinearity: Send + Sync {
+    /// A boxed copy (models are cloned for parallel sweeps and fold searches).
+    fn clone_box(&self) -> Box<dyn LocalNonlinearity>;
+    /// Global DOF indices the element acts on (its local ordering).
+    fn dofs(&self) -> &[usize];
+    /// Adds the element forces [N] for local displacements `q` [m] and velocities `v` [m/s]
+    /// to `f` (all of length `dofs().len()`).
+    fn add_force(&self, q: &[f64], v: &[f64], f: &mut [f64]);
+    /// Adds ∂f/∂q into `kq` and ∂f/∂q̇ into `cq`, both row-major `m × m`, m = `dofs().len()`.
+    fn add_jacobian(&self, q: &[f64], v: &[f64], kq: &mut [f64], cq: &mut [f64]);
+    /// Whether the force depends on velocity (lets solvers skip the ∂f/∂q̇ work).
+    fn depends_on_velocity(&self) -> bool {
+        false
+    }
+    /// Named scalar parameters of the element (e.g. `coefficient`, `gap`).
+    fn param_names(&self) -> Vec<String>;
+    /// Value of a named scalar.
+    fn param(&self, name: &str) -> Option<f64>;
+    /// Sets a named scalar; returns false when the name is unknown.
+    fn set_param(&mut self, name: &str, value: f64) -> bool;
+}
+
+/// A forced mechanical system
+/// M q'' + C q' + K q + Σ f_e(q, q̇) = Σ_k [f_c,k cos(k ω t) + f_s,k sin(k ω t)]
+/// with dense symmetric M, C, K and local nonlinear elements. The excitation frequency ω
+/// [rad/s] is a parameter of the analysis, not of the system.
+pub trait SecondOrderSystem {
+    /// Number of degrees of freedom.
+    fn ndof(&self) -> usize;
+    /// Mass matrix [kg].
+    fn mass(&self) -> &Mat<f64>;
+    /// Viscous damping matrix [N·s/m].
+    fn damping(&self) -> &Mat<f64>;
+    /// Stiffness matrix [N/m].
+    fn stiffness(&self) -> &Mat<f64>;
+    /// The local nonlinear elements.
+    fn nonlinear(&self) -> &[Box<dyn LocalNonlinearity>];
+    /// Harmonic forcing: `(k, cos_amplitude, sin_amplitude)` per excited harmonic k ≥ 0 of ω,
+    /// amplitudes [N] per DOF.
+    fn forcing(&self) -> &[HarmonicForce];
+    /// Values of named scalar parameters; see [`Params`].
+    fn param(&self, id: &ParamId) -> Option<f64>;
+    /// Sets a named scalar parameter; returns false when the name is unknown.
+    fn set_param(&mut self, id: &ParamId, value: f64) -> bool;
+    /// Every parameter name the system understands (for error messages and `whirl list`).
+    fn param_names(&self) -> Vec<String>;
+
+    /// Sum of the nonlinear element forces at displacement `q`, velocity `v` (global vectors).
+    fn nonlinear_force_into(&self, q: &[f64], v: &[f64], f: &mut [f64]) {
+        f.iter_mut().for_each(|x| *x = 0.0);
+        let mut ql = [0.0; 8];
+        let mut vl = [0.0; 8];
+        let mut fl = [0.0; 8];
+        for e in self.nonlinear() {
+            let d = e.dofs();
+            for (k, &i) in d.iter().enumerate() {
+                ql[k] = q[i];
+                vl[k] = v[i];
+                fl[k] = 0.0;
+            }
+            let m = d.len();
+            e.add_force(&ql[..m], &vl[..m], &mut fl[..m]);
+            for (k, &i) in d.iter().enumerate() {
+                f[i] += fl[k];
+            }
+        }
+    }
+
+    /// External force at time t [s] for excitation frequency ω [rad/s].
+    fn external_force_into(&self, t: f64, omega: f64, f: &mut [f64]) {
+        f.iter_mut().for_each(|x| *x = 0.0);
+        for h in self.forcing() {
+            let (sn, cs) = ((h.harmonic as f64) * omega * t).sin_cos();
+            for i in 0..f.len() {
+                f[i] += h.cos[i] * cs + h.sin[i] * sn;
+            }
+        }
+    }
+}
+
+/// One harmonic of the excitation: f = cos[i]·cos(k ω t) + sin[i]·sin(k ω t) [N].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HarmonicForce {
+    /// Harmonic index k of the excitation frequency (0 = static load).
+    pub harmonic: usize,
+    /// Cosine amplitudes per DOF [N].
+    pub cos: Vec<f64>,
+    /// Sine amplitudes per DOF [N].
+    pub sin: Vec<f64>,
+}
+
+/// A named scalar parameter, e.g. `omega`, `forcing.amplitude`, `nonlinear[0].coefficient`,
+/// `stiffness[0][1]`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ParamId(pub String);
+
+impl ParamId {
+    /// The excitation frequency ω [rad/s], owned by the harmonic-balance analysis.
+    pub fn omega() -> Self {
+        ParamId("omega".into())
+    }
+    /// Whether this is the excitation frequency.
+    pub fn is_omega(&self) -> bool {
+        self.0 == "omega"
+    }
+}
+
+impl std::fmt::Display for ParamId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Reads and writes named parameters of a system, with ω handled by the caller.
+pub trait Params {
+    /// Current value of `id`.
+    fn get(&self, id: &ParamId) -> Option<f64>;
+    /// Sets `id`; false when unknown.
+    fn set(&mut self, id: &ParamId, value: f64) -> bool;
+}
+
+impl<S: SecondOrderSystem + ?Sized> Params for S {
+    fn get(&self, id: &ParamId) -> Option<f64> {
+        self.param(id)
+    }
+    fn set(&mut self, id: &ParamId, value: f64) -> bool {
+        self.set_param(id, value)
+    }
+}
+
+/// How a run ended. Anything but `Success` keeps the partial result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Status {
+    /// Reached the end of the requested range.
+    Success,
+    /// Used the allowed number of steps before reaching the end.
+    MaxSteps { steps: usize },
+    /// The adaptive step fell below its floor at parameter value `at`.
+    StepSizeTooSmall { at: f64 },
+    /// Newton's corrector did not converge at parameter `at`; `residual` is the last norm.
+    CorrectorFailed { at: f64, residual: f64 },
+    /// The first solution could not be found.
+    StartFailed { residual: f64 },
+    /// A non-finite value appeared at parameter `at`.
+    NonFinite { at: f64 },
+}
+
+impl Status {
+    /// True for [`Status::Success`].
+    pub fn is_success(&self) -> bool {
+        matches!(self, Status::Success)
+    }
+    /// Short snake_case label used in summaries.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Status::Success => "success",
+            Status::MaxSteps { .. } => "max_steps",
+            Status::StepSizeTooSmall { .. } => "step_size_too_small",
+            Status::CorrectorFailed { .. } => "corrector_failed",
+            Status::StartFailed { .. } => "start_failed",
+            Status::NonFinite { .. } => "non_finite",
+        }
+    }
+}
+
+/// Work counters carried by every result.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Residual evaluations.
+    pub residuals: usize,
+    /// Jacobian evaluations.
+    pub jacobians: usize,
+    /// LU factorisations.
+    pub factorizations: usize,
+    /// Newton iterations.
+    pub newton_iterations: usize,
+    /// Accepted continuation steps.
+    pub steps: usize,
+    /// Rejected (retried) continuation steps.
+    pub rejected_steps: usize,
+    /// Stability (eigenvalue) evaluations.
+    pub eigen_solves: usize,
+}
+
+/// Receives progress from long runs. Library code never prints; the CLI's progress bar and the
+/// streaming CSV writer are observers.
+pub trait Observer {
+    /// A new point was accepted: its parameter value, state and stability (if known).
+    fn point(&mut self, _parameter: f64, _state: &[f64], _stable: Option<bool>) {}
+    /// A fraction of the run in [0, 1] is done.
+    fn progress(&mut self, _fraction: f64) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl Observer for Silent {}

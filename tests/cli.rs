@@ -1,0 +1,261 @@
+//! CLI tests on the real binary: every bundled study runs into a temp dir with the files and
+//! events DESIGN.md promises; bad input exits 2 with file:line:col and writes nothing;
+//! numerical failure exits 1 and keeps the partial result.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn whirl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_whirl"))
+}
+
+fn studies() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/studies"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn every_bundled_study_runs_and_writes_its_files() {
+    assert!(studies().len() >= 4);
+    for study in studies() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = whirl()
+            .args(["run", study.to_str().unwrap(), "--out"])
+            .arg(tmp.path())
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}: {}",
+            study.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = summary(tmp.path());
+        for a in s["analyses"].as_array().unwrap() {
+            assert_eq!(a["status"], "success");
+            for f in a["files"].as_array().unwrap() {
+                let p = tmp.path().join(f.as_str().unwrap());
+                assert!(
+                    std::fs::metadata(&p).unwrap().len() > 100,
+                    "{}",
+                    p.display()
+                );
+            }
+            let name = a["name"].as_str().unwrap();
+            let csv = std::fs::read_to_string(tmp.path().join(format!("{name}.csv"))).unwrap();
+            let json: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(tmp.path().join(format!("{name}.json"))).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(json["schema_version"], 1);
+            // One CSV row per point, header first.
+            assert_eq!(
+                csv.lines().count() - 1,
+                json["points"].as_array().unwrap().len(),
+                "{name}"
+            );
+        }
+    }
+}
+
+fn events(dir: &Path, analysis: &str, kind: &str) -> Vec<serde_json::Value> {
+    let s = summary(dir);
+    let a = s["analyses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == analysis)
+        .unwrap()
+        .clone();
+    a["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == kind)
+        .cloned()
+        .collect()
+}
+
+fn run_study(name: &str) -> tempfile::TempDir {
+    let tmp = tempfile::tempdir().unwrap();
+    let status = whirl()
+        .args([
+            "run",
+            &format!("{}/studies/{name}.toml", env!("CARGO_MANIFEST_DIR")),
+            "--out",
+        ])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(status.status.code(), Some(0));
+    tmp
+}
+
+/// The Duffing FRF has its two folds in summary.json; the cusp study has one cusp, below the
+/// starting force. Reference: for x'' + c x' + x + γ x³ = F cos ωt the single-harmonic cusp is
+/// at F_c² = 32 (c ω₀)³ ... the test only brackets it (0.002 < F < 0.2).
+#[test]
+fn studies_report_their_events() {
+    let tmp = run_study("duffing_frf");
+    let folds = events(tmp.path(), "frf", "fold");
+    assert_eq!(folds.len(), 2);
+    for f in &folds {
+        assert!(f["parameter"].as_f64().unwrap() > 1.0 && f["amplitude"].as_f64().unwrap() > 0.5);
+    }
+    let tmp = run_study("duffing_cusp");
+    let cusps = events(tmp.path(), "fold_curve", "cusp");
+    assert_eq!(cusps.len(), 1);
+    let f = cusps[0]["parameter"].as_f64().unwrap();
+    assert!(f > 0.002 && f < 0.2);
+}
+
+#[test]
+fn check_and_list_and_plot() {
+    let study = format!("{}/studies/duffing_frf.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = whirl().args(["check", &study]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let out = whirl().arg("list").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    for k in [
+        "mechanical",
+        "duffing",
+        "frf",
+        "fold_curve",
+        "cubic_spring",
+        "unilateral_spring",
+    ] {
+        assert!(text.contains(k), "{k} missing from `whirl list`");
+    }
+    let tmp = run_study("duffing_frf");
+    std::fs::remove_file(tmp.path().join("frf.png")).unwrap();
+    let out = whirl()
+        .arg("plot")
+        .arg(tmp.path().join("frf.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(tmp.path().join("frf.png").exists());
+}
+
+/// Each bad study: exit 2, a `file:line:col:` prefix at the right line, the expected form in
+/// the message, and no output folder.
+#[test]
+fn bad_input_is_rejected_with_position_and_nothing_written() {
+    let good_model = "[model]\nkind = \"mechanical\"\nmass = [[1.0, 0.0], [0.0, 1.0]]\nstiffness = [[2.0, -1.0], [-1.0, 2.0]]\nforcing = { amplitude = [0.1, 0.0] }\n";
+    let frf = "[[analysis]]\nname = \"frf\"\nkind = \"frf\"\nomega = [0.5, 2.5]\n";
+    let cases: Vec<(String, usize, &str)> = vec![
+        (format!("name = \"s\"\nbogus = 1\n{good_model}{frf}"), 2, "unknown field"),
+        (format!("name = \"s\"\n{good_model}{frf}harmonics = \"seven\"\n"), 11, "invalid type"),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("[[1.0, 0.0], [0.0, 1.0]]", "[[1.0, 0.0]]")),
+            4,
+            "matrix",
+        ),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("[[1.0, 0.0], [0.0, 1.0]]", "[[1.0, 0.5], [0.0, 1.0]]")),
+            4,
+            "symmetric",
+        ),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("[[1.0, 0.0], [0.0, 1.0]]", "[[1.0, 0.0], [0.0, -1.0]]")),
+            4,
+            "positive-definite",
+        ),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("[[2.0, -1.0]", "[[nan, -1.0]")),
+            5,
+            "finite",
+        ),
+        (format!("name = \"s\"\n{good_model}{}", frf.replace("[0.5, 2.5]", "[2.5, 0.5]")), 10, "0 < from < to"),
+        (format!("name = \"s\"\n{good_model}{}", frf.replace("[0.5, 2.5]", "[1.0, 1.0]")), 10, "0 < from < to"),
+        (format!("name = \"s\"\n{good_model}{frf}harmonics = 0\n"), 11, "≥ 1"),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("forcing", "nonlinear = [ { kind = \"cubic_spring\", dof = 5, coefficient = 1.0 } ]\nforcing")),
+            6,
+            "does not exist",
+        ),
+        (
+            format!("name = \"s\"\n{good_model}[[analysis]]\nname = \"c\"\nkind = \"continuation\"\nparameter = \"nope\"\nrange = [0.0, 1.0]\nomega = 1.0\n"),
+            10,
+            "unknown parameter",
+        ),
+        (format!("name = \"../evil\"\n{good_model}{frf}"), 1, "plain file name"),
+        (format!("name = \"a/b\"\n{good_model}{frf}"), 1, "plain file name"),
+        (format!("name = \"s\"\n{good_model}{frf}continuation = {{ step = -1.0 }}\n"), 11, "step"),
+    ];
+    for (i, (text, line, expect)) in cases.iter().enumerate() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join(format!("bad{i}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out_dir = tmp.path().join("out");
+        let out = whirl()
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {i}: {err}");
+        let prefix = format!("{}:{line}:", file.display());
+        assert!(
+            err.starts_with(&prefix),
+            "case {i}: expected `{prefix}`, got {err}"
+        );
+        assert!(
+            err.contains(expect),
+            "case {i}: expected `{expect}` in {err}"
+        );
+        assert!(!out_dir.exists(), "case {i}: output written for bad input");
+        let check = whirl().arg("check").arg(&file).output().unwrap();
+        assert_eq!(check.status.code(), Some(2));
+    }
+}
+
+/// A corrector that cannot converge (two iterations allowed, a large step floor) ends the
+/// branch with a status, keeps every point so far in the CSV and JSON, and exits 1.
+#[test]
+fn numerical_failure_keeps_partial_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("fail.toml");
+    std::fs::write(
+        &file,
+        "name = \"fail\"\n[model]\nkind = \"duffing\"\ndamping = 0.05\nstiffness = 1.0\ncubic = 0.5\nforce = 0.2\n\
+         [[analysis]]\nname = \"frf\"\nkind = \"frf\"\nomega = [0.5, 2.5]\n\
+         continuation = { max_iterations = 2, step = 0.05, step_min = 0.02, step_max = 0.05 }\n",
+    )
+    .unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = whirl()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = summary(&out_dir);
+    assert_eq!(s["analyses"][0]["status"], "step_size_too_small");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("frf.json")).unwrap()).unwrap();
+    let n = json["points"].as_array().unwrap().len();
+    assert!(n >= 1);
+    let csv = std::fs::read_to_string(out_dir.join("frf.csv")).unwrap();
+    assert_eq!(csv.lines().count() - 1, n);
+    assert!(out_dir.join("frf.png").exists());
+}
