@@ -318,3 +318,37 @@ fn aft_jacobian_matches_finite_differences() {
         assert!((d[i] - (fp[i] - fm[i]) / 2e-6).abs() < 1e-6);
     }
 }
+
+/// The cusp of the single-harmonic Duffing fold curve against its closed form. With u = a²,
+/// β = ¾γ, S = k − mω² + βu, the relation G(u) = u(S² + c²ω²) − F² has a triple root where
+/// G = G_u = G_uu = 0: S = −βu/2, ¾β²u² = c²ω², hence
+/// ω_c = (√3 c + √(3c² + 4k))/2 (m = 1), u_c = 2cω_c/(√3 β), F_c² = (4/3) u_c c² ω_c².
+/// The cusp is a fold of the fold curve located to 1e-9 in arclength; F is stationary there,
+/// so 1e-6 relative in F and ω is a loose bound.
+#[test]
+fn fold_curve_cusp_matches_closed_form() {
+    use whirl::harmonic::fold_curve::fold_curve;
+    let (c, k, g) = (0.05f64, 1.0f64, 0.5f64);
+    let beta = 0.75 * g;
+    let wc = (3f64.sqrt() * c + (3.0 * c * c + 4.0 * k).sqrt()) / 2.0;
+    let uc = 2.0 * c * wc / (3f64.sqrt() * beta);
+    let fc = (4.0 / 3.0 * uc * c * c * wc * wc).sqrt();
+    let curve = fold_curve(
+        duffing(1.0, c, k, g, 0.2),
+        &hb(1),
+        &ContinuationOptions::default(),
+        [0.5, 2.5],
+        ParamId("force".into()),
+        0.2,
+        0.002,
+        0,
+        0,
+        &mut Silent,
+    );
+    assert!(curve.status.is_success(), "{:?}", curve.status);
+    assert_eq!(curve.events.len(), 1);
+    let e = &curve.events[0];
+    assert!((e.parameter - fc).abs() < 1e-6 * fc, "F {} vs {fc}", e.parameter);
+    assert!((e.omega - wc).abs() < 1e-6 * wc, "ω {} vs {wc}", e.omega);
+    assert!((e.amplitude - uc.sqrt()).abs() < 1e-5 * uc.sqrt());
+}
