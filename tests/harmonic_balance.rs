@@ -348,7 +348,11 @@ fn fold_curve_cusp_matches_closed_form() {
     assert!(curve.status.is_success(), "{:?}", curve.status);
     assert_eq!(curve.events.len(), 1);
     let e = &curve.events[0];
-    assert!((e.parameter - fc).abs() < 1e-6 * fc, "F {} vs {fc}", e.parameter);
+    assert!(
+        (e.parameter - fc).abs() < 1e-6 * fc,
+        "F {} vs {fc}",
+        e.parameter
+    );
     assert!((e.omega - wc).abs() < 1e-6 * wc, "ω {} vs {wc}", e.omega);
     assert!((e.amplitude - uc.sqrt()).abs() < 1e-5 * uc.sqrt());
 }
