@@ -321,8 +321,8 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             .sum()
     }
 
-    /// Jacobian, bordered LU with `row` (a tangent, in y-space), tangent, tests at `y`.
-    fn evaluate(&mut self, y: &[f64], row: &[f64], which: Which, floquet: bool) -> Option<Node> {
+    /// Assembles [[F_u, F_p], [rowᵀW]] at `y` into the chosen LU and factorises it.
+    fn factor_bordered(&mut self, which: Which, y: &[f64], row: &[f64]) {
         let n = self.n;
         let (u, p) = (&y[..n], y[n]);
         let lu = match which {
@@ -341,9 +341,20 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 a[(n, j)] = row[j] * self.w[j];
             }
         }
-        self.branch.stats.jacobians += 1;
         lu.factor_stored();
+        self.branch.stats.jacobians += 1;
         self.branch.stats.factorizations += 1;
+    }
+
+    /// Jacobian, bordered LU with `row` (a tangent, in y-space), tangent, tests at `y`.
+    fn evaluate(&mut self, y: &[f64], row: &[f64], which: Which, floquet: bool) -> Option<Node> {
+        let n = self.n;
+        let (u, p) = (&y[..n], y[n]);
+        self.factor_bordered(which, y, row);
+        let lu = match which {
+            Which::New => &mut self.lu_new,
+            Which::Trial => &mut self.lu_trial,
+        };
         let mut t = vec![0.0; n + 1];
         t[n] = 1.0;
         lu.solve_in_place(&mut t);
@@ -394,22 +405,8 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             }
             self.g[n] = arc;
             if full {
+                self.factor_bordered(Which::Trial, &y, base_t);
                 let lu = &mut self.lu_trial;
-                {
-                    let mut a = lu.storage_mut();
-                    self.r
-                        .jacobian_into(&y[..n], y[n], a.rb_mut().submatrix_mut(0, 0, n, n));
-                    self.r.dfdp_into(&y[..n], y[n], &mut self.fp);
-                    for i in 0..n {
-                        a[(i, n)] = self.fp[i];
-                    }
-                    for j in 0..=n {
-                        a[(n, j)] = base_t[j] * self.w[j];
-                    }
-                }
-                lu.factor_stored();
-                self.branch.stats.jacobians += 1;
-                self.branch.stats.factorizations += 1;
                 lu.solve_in_place(&mut self.g);
             } else {
                 self.lu_base.solve_in_place(&mut self.g);
