@@ -356,3 +356,36 @@ fn fold_curve_cusp_matches_closed_form() {
     assert!((e.omega - wc).abs() < 1e-6 * wc, "ω {} vs {wc}", e.omega);
     assert!((e.amplitude - uc.sqrt()).abs() < 1e-5 * uc.sqrt());
 }
+
+/// Subharmonic bookkeeping: with base frequency ω/2 and harmonics 0..6, the period-1 Duffing
+/// response is the solution whose odd harmonics vanish, so its folds must equal those of the
+/// ν = 1, H = 3 computation (the same harmonics of ω) to the location tolerance.
+#[test]
+fn subharmonic_base_contains_period_one_response() {
+    let one = folds(&frf(study_duffing(), 3, 0.5, 2.5));
+    let opts = HarmonicOptions {
+        harmonics: 6,
+        subharmonic: 2,
+        ..Default::default()
+    };
+    let two = continue_response(
+        study_duffing(),
+        &opts,
+        &ContinuationOptions {
+            stability: false,
+            ..Default::default()
+        },
+        ParamId::omega(),
+        0.5,
+        2.5,
+        0.0,
+        0,
+        &mut Silent,
+    );
+    let two = folds(&two);
+    assert_eq!(one.len(), 2);
+    assert_eq!(two.len(), 2);
+    for (a, b) in one.iter().zip(&two) {
+        assert!((a - b).abs() < 1e-8 * a, "{a} vs {b}");
+    }
+}
