@@ -67,14 +67,6 @@ pub fn fd_step(x: f64) -> f64 {
     1.5e-8 * x.abs().max(1e-3)
 }
 
-/// Dense Jacobian of a [`Residual`], convenience wrapper over `jacobian_into`.
-pub fn jacobian(r: &mut dyn Residual, u: &[f64], p: f64) -> Mat<f64> {
-    let n = r.dim();
-    let mut j = Mat::zeros(n, n);
-    r.jacobian_into(u, p, j.as_mut());
-    j
-}
-
 /// A nonlinear force element acting on a few DOFs: f = f(q_local, q̇_local) added to the
 /// left-hand side of the equations of motion at `dofs()`.
 pub trait LocalNonlinearity: Send + Sync {

@@ -23,7 +23,6 @@ use super::branch::{Branch, BranchPoint, Event, EventKind};
 use super::newton::{self, NewtonOptions};
 use crate::linalg::{Lu, C64};
 use crate::system::{Observer, Residual, Stats, Status};
-use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 /// Numerical options of pseudo-arclength continuation. Steps are in scaled arclength: 1 is
@@ -116,6 +115,10 @@ impl ContinuationOptions {
 
 /// |μ| above 1 + this counts as unstable.
 const STABILITY_TOL: f64 = 1e-6;
+
+/// Corrector iterations per step that the step control aims for (chord iterations are cheap:
+/// one residual and one solve each).
+const TARGET_ITERATIONS: f64 = 6.0;
 
 /// Test-function values at one point.
 #[derive(Clone, Debug)]
@@ -432,12 +435,24 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         None
     }
 
-    /// Solves the point at arclength `s` from the base and its tests (bordered with the base
-    /// tangent).
-    fn trial(&mut self, s: f64, floquet: bool) -> Option<Node> {
+    /// Solves the point at arclength `s` from the base and the tests that `test` needs
+    /// (bordered with the base tangent; the parameter bound needs only the point).
+    fn trial(&mut self, s: f64, test: Test) -> Option<Node> {
         let base = self.base.clone()?;
         let (y, _) = self.correct(&base.y, &base.t, s)?;
-        self.evaluate(&y, &base.t, Which::Trial, floquet)
+        if let Test::Bound { .. } = test {
+            return Some(Node {
+                y,
+                t: base.t,
+                tests: base.tests,
+            });
+        }
+        self.evaluate(
+            &y,
+            &base.t,
+            Which::Trial,
+            matches!(test, Test::Stability { .. }),
+        )
     }
 
     fn test_value(&self, test: Test, node: &Node) -> f64 {
@@ -467,7 +482,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 0.5 * (a + b)
             };
             let s = if s <= a || s >= b { 0.5 * (a + b) } else { s };
-            let node = self.trial(s, matches!(test, Test::Stability { .. }))?;
+            let node = self.trial(s, test)?;
             let fs = self.test_value(test, &node);
             best = Some((s, node));
             if fs == 0.0 {
@@ -490,15 +505,19 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             }
             if b - a <= self.opts.event_tolerance {
                 let (s, node) = best?;
-                return Some((s, self.with_multipliers(node), true));
+                return Some((s, self.finalise(test, node), true));
             }
         }
-        best.map(|(s, n)| (s, self.with_multipliers(n), false))
+        best.map(|(s, n)| (s, self.finalise(test, n), false))
     }
 
-    /// Adds the Floquet multipliers to a node that was evaluated without them.
-    fn with_multipliers(&mut self, mut node: Node) -> Node {
-        if self.opts.stability && node.tests.multipliers.is_none() {
+    /// Adds the Floquet multipliers to a located special point evaluated without them (the
+    /// bound's point is evaluated in full by the step that lands on it).
+    fn finalise(&mut self, test: Test, mut node: Node) -> Node {
+        if !matches!(test, Test::Bound { .. })
+            && self.opts.stability
+            && node.tests.multipliers.is_none()
+        {
             let n = self.n;
             self.branch.stats.eigen_solves += 1;
             node.tests.multipliers = self.r.floquet_multipliers(&node.y[..n], node.y[n]);
@@ -570,7 +589,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                     }
                 }
             }
-            let Some(mut node) = self.evaluate(&y, &base.t, Which::New, true) else {
+            let Some(node) = self.evaluate(&y, &base.t, Which::New, true) else {
                 self.reject();
                 continue;
             };
@@ -582,9 +601,6 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             if cos < max_cos && ds > 4.0 * self.opts.step_min && !finishing {
                 self.reject();
                 continue;
-            }
-            if finishing {
-                node.y[n] = y[n];
             }
             // Special points inside the step.
             let mut found: Vec<Found> = Vec::new();
@@ -616,8 +632,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 return self.finish(Status::Success);
             }
             // Step adaptation on the corrector's work.
-            let target = 6.0;
-            let factor = (target / iters.max(1) as f64).clamp(0.5, 1.6);
+            let factor = (TARGET_ITERATIONS / iters.max(1) as f64).clamp(0.5, 1.6);
             let factor = if cos < (0.5 * self.opts.max_turn).to_radians().cos() {
                 factor.min(1.0)
             } else {
@@ -704,11 +719,6 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
 enum Which {
     New,
     Trial,
-}
-
-/// Dense Jacobian helper re-exported for tests.
-pub fn dense_jacobian(r: &mut dyn Residual, u: &[f64], p: f64) -> Mat<f64> {
-    crate::system::jacobian(r, u, p)
 }
 
 use faer::reborrow::ReborrowMut;

@@ -114,6 +114,8 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     gq_t: Vec<f64>,
     gv_t: Vec<f64>,
     tmp: Mat<f64>,
+    fd_plus: Vec<f64>,
+    fd_minus: Vec<f64>,
 }
 
 impl<S: SecondOrderSystem> HarmonicBalance<S> {
@@ -186,7 +188,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             nu: opts.subharmonic,
             nt,
             elem_map,
-            pairs: pairs.clone(),
+            gq_t: vec![0.0; pairs.len() * nt],
+            gv_t: vec![0.0; pairs.len() * nt],
+            pairs,
             elem_pairs,
             velocity,
             basis,
@@ -197,9 +201,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             q_t: vec![0.0; nn * nt],
             v_t: vec![0.0; nn * nt],
             f_t: vec![0.0; nn * nt],
-            gq_t: vec![0.0; pairs.len() * nt],
-            gv_t: vec![0.0; pairs.len() * nt],
             tmp: Mat::zeros(nb, nt),
+            fd_minus: vec![0.0; n * nb],
+            fd_plus: vec![0.0; n * nb],
             nl_dofs,
             fft,
             ifft,
@@ -504,8 +508,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         if self.velocity {
             let nd = self.dim();
             let hstep = crate::system::fd_step(w);
-            let mut fp = vec![0.0; nd];
-            let mut fm = vec![0.0; nd];
+            let mut fp = std::mem::take(&mut self.fd_plus);
+            let mut fm = std::mem::take(&mut self.fd_minus);
+            fp.iter_mut().chain(fm.iter_mut()).for_each(|v| *v = 0.0);
             self.synthesize(x, w + hstep);
             self.sample_forces(false);
             self.add_nonlinear_coefficients(&mut fp);
@@ -515,6 +520,8 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             for i in 0..nd {
                 out[i] += (fp[i] - fm[i]) / (2.0 * hstep) * dw;
             }
+            self.fd_plus = fp;
+            self.fd_minus = fm;
         }
     }
 
@@ -529,7 +536,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         let n = self.n;
         let mut d1 = Mat::zeros(nd, nd);
         let mut d2 = Mat::zeros(nd, nd);
-        let (m, c) = (self.system.mass().clone(), self.system.damping().clone());
+        let (m, c) = (self.system.mass(), self.system.damping());
         for blk in 0..(2 * self.h + 1) {
             for i in 0..n {
                 for j in 0..n {
@@ -593,12 +600,13 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
         } else {
             let n = self.dim();
             let h = crate::system::fd_step(p);
-            let mut fm = vec![0.0; n];
+            let mut fm = std::mem::take(&mut self.fd_minus);
             self.residual_into(x, p + h, out);
             self.residual_into(x, p - h, &mut fm);
             for i in 0..n {
                 out[i] = (out[i] - fm[i]) / (2.0 * h);
             }
+            self.fd_minus = fm;
             self.apply_param(p);
         }
     }

@@ -28,17 +28,20 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
     for i in 0..nd {
         a[(i, nd + i)] = 1.0;
     }
-    let mut lu = Lu::new(nd);
-    lu.factor(d2.as_ref());
-    let mut col = vec![0.0; nd];
+    // Δ₂ = I⊗M is block diagonal: one n×n factorisation of M serves every harmonic block.
+    let mut lu = Lu::new(n);
+    lu.factor(d2.as_ref().submatrix(0, 0, n, n));
+    let mut col = vec![0.0; n];
     for (src, off) in [(&d0, 0), (&d1, nd)] {
         for j in 0..nd {
-            for i in 0..nd {
-                col[i] = -src[(i, j)];
-            }
-            lu.solve_in_place(&mut col);
-            for i in 0..nd {
-                a[(nd + i, off + j)] = col[i];
+            for blk in (0..nd).step_by(n) {
+                for i in 0..n {
+                    col[i] = -src[(blk + i, j)];
+                }
+                lu.solve_in_place(&mut col);
+                for i in 0..n {
+                    a[(nd + blk + i, off + j)] = col[i];
+                }
             }
         }
     }

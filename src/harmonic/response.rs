@@ -4,7 +4,7 @@
 use super::balance::{HarmonicBalance, HarmonicOptions};
 use super::measure::peak_amplitude;
 use crate::continuation::{Branch, ContinuationOptions, Palc};
-use crate::system::{Observer, ParamId, SecondOrderSystem, Stats, Status};
+use crate::system::{Observer, ParamId, Residual, SecondOrderSystem, Stats, Status};
 use serde::{Deserialize, Serialize};
 
 /// Version of the JSON layout of [`ResponseCurve`].
@@ -185,7 +185,8 @@ fn response_scale<S: SecondOrderSystem>(
     u0: &[f64],
 ) -> f64 {
     let mut s = crate::linalg::norm_inf(u0);
-    let samples = if hb.dim_small() { 24 } else { 4 };
+    // Each sample is one dense LU of the HB operator: few for large models.
+    let samples = if hb.dim() <= 200 { 24 } else { 4 };
     for i in 1..=samples {
         let p = from + (to - from) * i as f64 / samples as f64;
         let g = hb.linear_guess(p);
@@ -198,11 +199,4 @@ fn response_scale<S: SecondOrderSystem>(
     // The linear peak of a lightly damped system overstates a nonlinear one; a third of it
     // keeps the amplitude visible in the metric.
     (s / 3.0).max(crate::linalg::norm_inf(u0)).max(1e-300)
-}
-
-impl<S: SecondOrderSystem> HarmonicBalance<S> {
-    fn dim_small(&self) -> bool {
-        use crate::system::Residual;
-        self.dim() <= 200
-    }
 }
