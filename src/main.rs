@@ -79,7 +79,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check { study } => match whirl::study::load(&study.display().to_string()) {
+        Command::Check { study } => match whirl::study::load(&study) {
             Ok(s) => {
                 println!("{}: ok ({} analyses)", study.display(), s.analyses.len());
                 Ok(ExitCode::SUCCESS)
@@ -102,7 +102,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
         },
         Command::Run { study, out, only } => {
-            let s = match whirl::study::load(&study.display().to_string()) {
+            let s = match whirl::study::load(&study) {
                 Ok(s) => s,
                 Err(e) => {
                     eprintln!("{e}");
@@ -116,6 +116,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
             }
             let dir = out.unwrap_or_else(|| PathBuf::from("output").join(&s.name));
+            // An output folder that cannot be made is bad input: nothing has run yet.
+            if let Err(e) = std::fs::create_dir_all(&dir) {
+                eprintln!("{}: cannot create the output folder: {e}", dir.display());
+                return Ok(ExitCode::from(2));
+            }
             let mut bars = |name: &str| -> Box<dyn Observer> {
                 let bar = indicatif::ProgressBar::with_draw_target(
                     Some(1000),

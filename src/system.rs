@@ -210,15 +210,21 @@ pub enum Status {
     MaxSteps { steps: usize },
     /// The adaptive step fell below its floor at parameter value `at`.
     StepSizeTooSmall { at: f64 },
-    /// Newton's corrector did not converge at parameter `at`; `residual` is the last norm.
-    CorrectorFailed { at: f64, residual: f64 },
-    /// The first solution could not be found.
-    StartFailed { residual: f64 },
+    /// The first solution could not be found; `residual` is Newton's last ‖F‖∞ when finite
+    /// (JSON has no NaN, so an unknown residual is `null`).
+    StartFailed { residual: Option<f64> },
     /// A non-finite value appeared at parameter `at`.
     NonFinite { at: f64 },
 }
 
 impl Status {
+    /// A failed start with Newton's last residual norm (kept only when finite).
+    pub fn start_failed(residual: f64) -> Self {
+        Status::StartFailed {
+            residual: residual.is_finite().then_some(residual),
+        }
+    }
+
     /// True for [`Status::Success`].
     pub fn is_success(&self) -> bool {
         matches!(self, Status::Success)
@@ -229,7 +235,6 @@ impl Status {
             Status::Success => "success",
             Status::MaxSteps { .. } => "max_steps",
             Status::StepSizeTooSmall { .. } => "step_size_too_small",
-            Status::CorrectorFailed { .. } => "corrector_failed",
             Status::StartFailed { .. } => "start_failed",
             Status::NonFinite { .. } => "non_finite",
         }

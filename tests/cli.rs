@@ -192,6 +192,26 @@ fn bad_input_is_rejected_with_position_and_nothing_written() {
         (format!("name = \"../evil\"\n{good_model}{frf}"), 1, "plain file name"),
         (format!("name = \"a/b\"\n{good_model}{frf}"), 1, "plain file name"),
         (format!("name = \"s\"\n{good_model}{frf}continuation = {{ step = -1.0 }}\n"), 11, "step"),
+        // Errors inside `kind`-tagged tables point at the offending key, not at the table,
+        // even when another key holds the same value or a comment names the key.
+        (
+            format!("name = \"s\"\n{good_model}{frf}# response_dof = -1\nharmonics = 3\nresponse_dof = -1\n"),
+            13,
+            "invalid value",
+        ),
+        (format!("name = \"s\"\n{good_model}{frf}fold = 2\n"), 11, "unknown field `fold`"),
+        (format!("name = \"s\"\n{good_model}{}", frf.replace("\"frf\"\nomega", "\"sweep\"\nomega")), 9, "unknown kind `sweep`"),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("forcing", "nonlinear = [\n  { kind = \"cubic_spring\", dof = 0, gap = 1.0, coefficient = 1.0 } ]\nforcing")),
+            7,
+            "unknown field `gap`",
+        ),
+        (
+            format!("name = \"s\"\n{}{frf}", good_model.replace("forcing", "nonlinear = [\n  { kind = \"cubic_spring\", dof = 0, coefficient = \"big\" } ]\nforcing")),
+            7,
+            "invalid type",
+        ),
+        (format!("name = \"s\"\n{good_model}{frf}harmonics = 100000\n"), 11, "≤ 1000"),
     ];
     for (i, (text, line, expect)) in cases.iter().enumerate() {
         let tmp = tempfile::tempdir().unwrap();
@@ -220,6 +240,58 @@ fn bad_input_is_rejected_with_position_and_nothing_written() {
         let check = whirl().arg("check").arg(&file).output().unwrap();
         assert_eq!(check.status.code(), Some(2));
     }
+}
+
+/// A fold curve whose FRF has no fold cannot start: `start_failed` (an unknown residual is
+/// `null` in JSON), exit 1, the files still written, and the JSON re-plots.
+#[test]
+fn failed_start_is_a_status_and_replots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("nofold.toml");
+    std::fs::write(
+        &file,
+        "name = \"nofold\"\n[model]\nkind = \"duffing\"\ndamping = 0.5\nstiffness = 1.0\ncubic = 0.1\nforce = 0.01\n\
+         [[analysis]]\nname = \"cusp\"\nkind = \"fold_curve\"\nomega = [0.5, 2.5]\nparameter = \"force\"\nrange = [0.01, 0.001]\n",
+    )
+    .unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = whirl()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(summary(&out_dir)["analyses"][0]["status"], "start_failed");
+    let plot = whirl()
+        .arg("plot")
+        .arg(out_dir.join("cusp.json"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        plot.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&plot.stderr)
+    );
+    // No temporary files are left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains("partial")
+        })
+        .collect();
+    assert!(leftovers.is_empty());
 }
 
 /// A corrector that cannot converge (two iterations allowed, a large step floor) ends the
@@ -258,4 +330,10 @@ fn numerical_failure_keeps_partial_result() {
     let csv = std::fs::read_to_string(out_dir.join("frf.csv")).unwrap();
     assert_eq!(csv.lines().count() - 1, n);
     assert!(out_dir.join("frf.png").exists());
+    let plot = whirl()
+        .arg("plot")
+        .arg(out_dir.join("frf.json"))
+        .output()
+        .unwrap();
+    assert_eq!(plot.status.code(), Some(0));
 }

@@ -271,9 +271,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             &mut self.branch.stats,
         );
         if !rep.converged {
-            return self.finish(Status::StartFailed {
-                residual: rep.residual,
-            });
+            return self.finish(Status::start_failed(rep.residual));
         }
         let su = if self.opts.state_scale > 0.0 {
             self.opts.state_scale
@@ -294,7 +292,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         let mut row = vec![0.0; n + 1];
         row[n] = (self.p_end - self.p_start).signum() / self.w[n];
         let Some(node) = self.evaluate(&y, &row, Which::New, true) else {
-            return self.finish(Status::StartFailed { residual: f64::NAN });
+            return self.finish(Status::start_failed(f64::NAN));
         };
         self.push_point(&node, None);
         std::mem::swap(&mut self.lu_base, &mut self.lu_new);
@@ -549,7 +547,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
     pub fn step(&mut self) -> StepOutcome {
         let n = self.n;
         let Some(base) = self.base.clone() else {
-            return self.finish(Status::StartFailed { residual: f64::NAN });
+            return self.finish(Status::start_failed(f64::NAN));
         };
         if self.branch.stats.steps >= self.opts.max_steps {
             return self.finish(Status::MaxSteps {

@@ -45,14 +45,33 @@ impl Default for HarmonicOptions {
     }
 }
 
+/// Largest accepted H (the HB Jacobian has n(2H+1) rows).
+pub const MAX_HARMONICS: usize = 1000;
+/// Largest accepted subharmonic order ν.
+pub const MAX_SUBHARMONIC: usize = 64;
+/// Largest accepted number of AFT samples per period.
+pub const MAX_SAMPLES: usize = 1 << 20;
+
 impl HarmonicOptions {
     /// Checks the options; the message names the offending key.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
-        if self.harmonics == 0 {
-            return Err(("harmonics", "expected a whole number ≥ 1".into()));
+        if !(1..=MAX_HARMONICS).contains(&self.harmonics) {
+            return Err((
+                "harmonics",
+                format!("expected a whole number ≥ 1 and ≤ {MAX_HARMONICS}"),
+            ));
         }
-        if self.subharmonic == 0 {
-            return Err(("subharmonic", "expected a whole number ≥ 1".into()));
+        if !(1..=MAX_SUBHARMONIC).contains(&self.subharmonic) {
+            return Err((
+                "subharmonic",
+                format!("expected a whole number ≥ 1 and ≤ {MAX_SUBHARMONIC}"),
+            ));
+        }
+        if self.samples > MAX_SAMPLES {
+            return Err((
+                "samples",
+                format!("expected at most {MAX_SAMPLES} samples per period"),
+            ));
         }
         if self.samples != 0 && self.samples < 2 * self.harmonics + 2 {
             return Err((

@@ -208,7 +208,7 @@ pub fn fold_curve<S: SecondOrderSystem + Clone>(
         .filter(|e| e.kind == "fold")
         .nth(fold_index)
     else {
-        return fail(Status::StartFailed { residual: f64::NAN }, frf.stats);
+        return fail(Status::start_failed(f64::NAN), frf.stats);
     };
     let x0 = frf.points[ev.point].coefficients.clone();
     let omega0 = ev.parameter;
@@ -225,7 +225,7 @@ pub fn fold_curve<S: SecondOrderSystem + Clone>(
         lu.solve_in_place(&mut phi);
         let m = crate::linalg::norm_inf(&phi);
         if !m.is_finite() || m == 0.0 {
-            return fail(Status::StartFailed { residual: f64::NAN }, frf.stats);
+            return fail(Status::start_failed(f64::NAN), frf.stats);
         }
         phi.iter_mut().for_each(|v| *v /= m);
     }

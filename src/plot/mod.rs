@@ -1,8 +1,18 @@
 //! Plots: one function per result type; depends on result types only.
 
+mod response;
 mod style;
 
-pub mod response;
+pub use response::{fold_curve, response_curve};
+pub use style::partial_path;
 
-pub use response::{fold_curve, response_curve, PlotError};
-pub use style::init_fonts;
+/// Why a plot could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The backend failed (file not writable, font problem, …).
+    #[error("cannot draw {path}: {message}")]
+    Draw { path: String, message: String },
+    /// The file name ends in neither `.svg` nor `.png`.
+    #[error("unsupported plot file extension: {0}")]
+    Extension(String),
+}

@@ -1,33 +1,21 @@
 //! Plots of response curves (FRF or continuation in a named parameter) and fold curves.
 
 use super::style::{self, Figure, Frame, Marker, OrMessage};
+use super::PlotError;
 use crate::harmonic::fold_curve::FoldCurve;
 use crate::harmonic::response::ResponseCurve;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Why a plot could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// The backend failed (file not writable, font problem, …).
-    #[error("cannot draw {path}: {message}")]
-    Draw { path: String, message: String },
-    /// The file name ends in neither `.svg` nor `.png`.
-    #[error("unsupported plot file extension: {0}")]
-    Extension(String),
-}
-
 /// Draws a response curve to `path` (`.svg` or `.png`): stable parts solid, unstable parts
 /// dashed, events marked by kind.
 pub fn response_curve(curve: &ResponseCurve, path: &Path) -> Result<(), PlotError> {
-    style::init_fonts();
     style::render(&ResponseFigure(curve), path)
 }
 
 /// Draws a fold curve in the (ω, parameter) plane to `path` (`.svg` or `.png`), cusps marked.
 pub fn fold_curve(curve: &FoldCurve, path: &Path) -> Result<(), PlotError> {
-    style::init_fonts();
     style::render(&FoldFigure(curve), path)
 }
 

@@ -1,7 +1,7 @@
 //! Shared plot machinery: embedded font, backend choice by file extension, padded axis
 //! ranges, tick labels, chart frame, legend placement and the event markers.
 
-use super::response::PlotError;
+use super::PlotError;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::{ComposedElement, DashedPathElement};
@@ -37,7 +37,7 @@ pub(crate) type Px = (i32, i32);
 static FONTS: Once = Once::new();
 
 /// Registers the embedded DejaVu Sans as `sans-serif` (once; later calls do nothing).
-pub fn init_fonts() {
+pub(crate) fn init_fonts() {
     FONTS.call_once(|| {
         // The font is compiled in and known to parse; a failure would only lose the text.
         let _ = plotters::style::register_font(
@@ -64,8 +64,38 @@ pub(crate) trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
-/// Draws `figure` into `path`, choosing SVG or PNG by the extension.
+/// `dir/.NAME.partial.EXT` beside `dir/NAME.EXT`: where a file is written before it is renamed
+/// into place (the extension is kept, since the PNG encoder chooses its format by it).
+pub fn partial_path(path: &Path) -> std::path::PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy())
+        .unwrap_or_default();
+    let name = match path.extension() {
+        Some(e) => format!(".{stem}.partial.{}", e.to_string_lossy()),
+        None => format!(".{stem}.partial"),
+    };
+    path.with_file_name(name)
+}
+
+/// Draws `figure` into `path`, choosing SVG or PNG by the extension. The figure is drawn into
+/// [`partial_path`] and renamed into place, so a failed draw leaves no half-written plot.
 pub(crate) fn render(figure: &impl Figure, path: &Path) -> Result<(), PlotError> {
+    let tmp = partial_path(path);
+    let drawn = draw_file(figure, path, &tmp).and_then(|()| {
+        std::fs::rename(&tmp, path).map_err(|e| PlotError::Draw {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    });
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    drawn
+}
+
+/// Draws `figure` into `target` with the backend that `path`'s extension names.
+fn draw_file(figure: &impl Figure, path: &Path, target: &Path) -> Result<(), PlotError> {
     init_fonts();
     let ext = path
         .extension()
@@ -77,12 +107,12 @@ pub(crate) fn render(figure: &impl Figure, path: &Path) -> Result<(), PlotError>
     };
     match ext.as_str() {
         "svg" => {
-            let root = SVGBackend::new(path, SIZE).into_drawing_area();
+            let root = SVGBackend::new(target, SIZE).into_drawing_area();
             figure.draw(&root).map_err(fail)?;
             root.present().msg().map_err(fail)
         }
         "png" => {
-            let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+            let root = BitMapBackend::new(target, SIZE).into_drawing_area();
             figure.draw(&root).map_err(fail)?;
             root.present().msg().map_err(fail)
         }

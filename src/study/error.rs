@@ -65,31 +65,34 @@ pub struct Source<'a> {
     pub file: &'a str,
     /// The text.
     pub text: &'a str,
-    doc: Option<Document<&'a str>>,
+    doc: Document<&'a str>,
 }
 
 impl<'a> Source<'a> {
-    /// Wraps a study file's text.
-    pub fn new(file: &'a str, text: &'a str) -> Self {
-        Source {
-            file,
-            text,
-            doc: Document::parse(text).ok(),
+    /// Parses a study file's text (TOML syntax errors are positioned here).
+    pub fn new(file: &'a str, text: &'a str) -> Result<Self, StudyError> {
+        match Document::parse(text) {
+            Ok(doc) => Ok(Source { file, text, doc }),
+            Err(e) => {
+                let (line, col) = line_col(text, e.span().map_or(0, |s| s.start));
+                Err(StudyError {
+                    file: file.to_string(),
+                    line,
+                    col,
+                    message: e.message().trim().to_string(),
+                })
+            }
         }
     }
 
-    /// 1-based (line, column) of a byte offset.
-    pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let col = before.rfind('\n').map_or(offset, |p| offset - p - 1) + 1;
-        (line, col)
+    /// The parsed document, with spans.
+    pub fn document(&self) -> &Document<&'a str> {
+        &self.doc
     }
 
     /// An error at a byte offset.
     pub fn at_offset(&self, offset: usize, message: impl Into<String>) -> StudyError {
-        let (line, col) = self.line_col(offset);
+        let (line, col) = line_col(self.text, offset);
         StudyError {
             file: self.file.to_string(),
             line,
@@ -112,8 +115,8 @@ impl<'a> Source<'a> {
     }
 
     /// Start offset of the value at `path`, or of the deepest ancestor that exists.
-    pub fn span_of(&self, path: &[Seg]) -> Option<usize> {
-        let doc = self.doc.as_ref()?;
+    fn span_of(&self, path: &[Seg]) -> Option<usize> {
+        let doc = &self.doc;
         let mut best = None;
         let mut node = Node::Item(doc.as_item());
         for seg in path {
@@ -181,8 +184,20 @@ impl Node<'_> {
     }
 }
 
+/// 1-based (line, column) of a byte offset; the column counts characters.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |p| p + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
 /// `analysis[0].omega` style rendering of a path.
-pub fn dotted(path: &[Seg]) -> String {
+fn dotted(path: &[Seg]) -> String {
     let mut s = String::new();
     for seg in path {
         match seg {

@@ -2,7 +2,10 @@
 //! nothing is written until this has succeeded for the whole file.
 
 use super::error::{Seg, Source, StudyError};
-use super::schema::{AnalysisSpec, ElementSpec, ModelSpec, StudyFile};
+use super::schema::{
+    AnalysisKind, AnalysisSpec, CubicSpringSpec, ElementLaw, ElementSpec, ModelSpec,
+    PolynomialSpringSpec, QuadraticDamperSpec, UnilateralSpringSpec,
+};
 use crate::models::nonlinear::{Attachment, PolynomialSpring, QuadraticDamper, UnilateralSpring};
 use crate::models::{duffing, MechanicalModel};
 use crate::path;
@@ -20,20 +23,21 @@ pub struct Study {
 }
 
 /// Reads, parses and validates a study file.
-pub fn load(file: &str) -> Result<Study, StudyError> {
-    let text = std::fs::read_to_string(file).map_err(|e| StudyError {
-        file: file.to_string(),
+pub fn load(path: &std::path::Path) -> Result<Study, StudyError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| StudyError {
+        file: file.clone(),
         line: 1,
         col: 1,
         message: format!("cannot read the study file: {e}"),
     })?;
-    resolve(file, &text)
+    resolve(&file, &text)
 }
 
 /// Parses and validates study-file text (`file` names it in messages).
 pub fn resolve(file: &str, text: &str) -> Result<Study, StudyError> {
-    let src = Source::new(file, text);
-    let spec: StudyFile = toml::from_str(text).map_err(|e| serde_error(&src, &e))?;
+    let src = Source::new(file, text)?;
+    let spec = super::schema::parse(&src)?;
     validate_name(&src, &spec.name, &path!["name"], "study name")?;
     let model = build_model(&src, &spec.model)?;
     let n = model.ndof();
@@ -59,83 +63,6 @@ pub fn resolve(file: &str, text: &str) -> Result<Study, StudyError> {
         model,
         analyses: spec.analysis,
     })
-}
-
-/// Maps a deserialisation error to file:line:col. Errors inside `kind`-tagged tables come
-/// back from serde with the table's span only; the offending key is then found in that table
-/// from the name (unknown field) or the value (invalid type or value) the message quotes.
-fn serde_error(src: &Source<'_>, e: &toml::de::Error) -> StudyError {
-    let msg = e.message().trim().to_string();
-    let span = e.span().unwrap_or(0..0);
-    let text = src.text;
-    // The table region: from the span start to the next table header (or the span end).
-    let start = span.start.min(text.len());
-    let mut end = span.end.min(text.len()).max(start);
-    if let Some(next) = text[start..]
-        .match_indices("\n[")
-        .map(|(i, _)| start + i)
-        .find(|&i| i > start + 1)
-    {
-        end = end.max(next);
-    } else {
-        end = text.len();
-    }
-    let region = &text[start..end];
-    let needle: Option<(String, bool)> = if let Some(key) = msg
-        .strip_prefix("unknown field `")
-        .and_then(|r| r.split('`').next())
-    {
-        Some((key.to_string(), true))
-    } else if let Some(rest) = msg
-        .strip_prefix("invalid type: ")
-        .or_else(|| msg.strip_prefix("invalid value: "))
-    {
-        quoted_value(rest).map(|v| (v, false))
-    } else {
-        None
-    };
-    let mut offset = span.start;
-    if let Some((needle, is_key)) = needle {
-        if let Some(at) = find_assignment(region, &needle, is_key) {
-            offset = start + at;
-        }
-    }
-    src.at_offset(offset, msg)
-}
-
-/// The literal a serde message quotes: `string "x"` → `"x"`, ``integer `5` `` → `5`.
-fn quoted_value(rest: &str) -> Option<String> {
-    if let Some(r) = rest.strip_prefix("string \"") {
-        return r.split('"').next().map(|v| format!("\"{v}\""));
-    }
-    let r = rest.split_once('`')?.1;
-    r.split('`').next().map(|v| v.to_string())
-}
-
-/// Offset in `region` of `key =` (is_key) or of `= value`, at a word boundary.
-fn find_assignment(region: &str, needle: &str, is_key: bool) -> Option<usize> {
-    let bytes = region.as_bytes();
-    let mut search = 0;
-    while let Some(pos) = region[search..].find(needle) {
-        let at = search + pos;
-        let ok = if is_key {
-            let before_ok =
-                at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
-            before_ok && region[at + needle.len()..].trim_start().starts_with('=')
-        } else {
-            let after = &region[at + needle.len()..];
-            let after_ok = after
-                .chars()
-                .next()
-                .is_none_or(|c| !(c.is_ascii_alphanumeric() || c == '.' || c == '_'));
-            region[..at].trim_end().ends_with(['=', '[', ',']) && after_ok
-        };
-        if ok {
-            return Some(at);
-        }
-        search = at + needle.len();
-    }
-    None
 }
 
 /// A plain file name: letters, digits, `_`, `-`, `.`, not starting with `.`, no separators.
@@ -218,34 +145,29 @@ fn positive_definite(m: &Mat<f64>) -> bool {
 
 fn build_model(src: &Source<'_>, spec: &ModelSpec) -> Result<MechanicalModel, StudyError> {
     match spec {
-        ModelSpec::Duffing {
-            mass,
-            damping,
-            stiffness,
-            cubic,
-            force,
-        } => {
+        ModelSpec::Duffing(d) => {
             for (k, v) in [
-                ("mass", *mass),
-                ("damping", *damping),
-                ("stiffness", *stiffness),
-                ("cubic", *cubic),
-                ("force", *force),
+                ("mass", d.mass),
+                ("damping", d.damping),
+                ("stiffness", d.stiffness),
+                ("cubic", d.cubic),
+                ("force", d.force),
             ] {
                 finite(src, v, &path!["model", k])?;
             }
-            if *mass <= 0.0 {
+            if d.mass <= 0.0 {
                 return Err(src.at(&path!["model", "mass"], "expected a mass > 0 [kg]"));
             }
-            Ok(duffing(*mass, *damping, *stiffness, *cubic, *force))
+            Ok(duffing(d.mass, d.damping, d.stiffness, d.cubic, d.force))
         }
-        ModelSpec::Mechanical {
-            mass,
-            damping,
-            stiffness,
-            nonlinear,
-            forcing,
-        } => {
+        ModelSpec::Mechanical(spec) => {
+            let (mass, damping, stiffness, nonlinear, forcing) = (
+                &spec.mass,
+                &spec.damping,
+                &spec.stiffness,
+                &spec.nonlinear,
+                &spec.forcing,
+            );
             let m = matrix(src, mass, "mass", None)?;
             let n = m.nrows();
             if !positive_definite(&m) {
@@ -294,7 +216,7 @@ fn build_element(
 ) -> Result<Box<dyn LocalNonlinearity>, StudyError> {
     let at = |k: &str| path!["model", "nonlinear", e, k];
     let at_el = path!["model", "nonlinear", e];
-    let attach = match el.attachment() {
+    let attach = match (el.attachment.dof, el.attachment.dofs) {
         (Some(d), None) => {
             if d >= n {
                 return Err(src.at(
@@ -323,12 +245,12 @@ fn build_element(
             "expected exactly one of `dof = i` (grounded) or `dofs = [i, j]` (between two DOFs)",
         )),
     };
-    Ok(match el {
-        ElementSpec::CubicSpring { coefficient, .. } => {
+    Ok(match &el.law {
+        ElementLaw::CubicSpring(CubicSpringSpec { coefficient }) => {
             finite(src, *coefficient, &at("coefficient"))?;
             Box::new(PolynomialSpring::cubic(attach, *coefficient))
         }
-        ElementSpec::PolynomialSpring { coefficients, .. } => {
+        ElementLaw::PolynomialSpring(PolynomialSpringSpec { coefficients }) => {
             if coefficients.is_empty() {
                 return Err(src.at(
                     &at("coefficients"),
@@ -340,12 +262,11 @@ fn build_element(
             }
             Box::new(PolynomialSpring::new(attach, coefficients.clone()))
         }
-        ElementSpec::UnilateralSpring {
+        ElementLaw::UnilateralSpring(UnilateralSpringSpec {
             gap,
             stiffness,
             smoothing,
-            ..
-        } => {
+        }) => {
             finite(src, *smoothing, &at("smoothing"))?;
             if *smoothing < 0.0 {
                 return Err(src.at(&at("smoothing"), "expected a smoothing length ≥ 0 [m]"));
@@ -360,7 +281,7 @@ fn build_element(
             }
             Box::new(UnilateralSpring::new(attach, *gap, *stiffness).with_smoothing(*smoothing))
         }
-        ElementSpec::QuadraticDamper { coefficient, .. } => {
+        ElementLaw::QuadraticDamper(QuadraticDamperSpec { coefficient }) => {
             finite(src, *coefficient, &at("coefficient"))?;
             Box::new(QuadraticDamper::new(attach, *coefficient))
         }
@@ -378,28 +299,27 @@ fn validate_analysis(
     validate_name(src, a.name(), &at("name"), "analysis name")?;
     let hb = a.harmonic();
     hb.validate().map_err(|(k, m)| src.at(&at(k), m))?;
-    a.continuation()
+    a.common
+        .continuation
         .validate()
         .map_err(|(k, m)| src.at(&path!["analysis", i, "continuation", k], m))?;
-    if a.response_dof() >= n {
+    if a.common.response_dof >= n {
         return Err(src.at(
             &at("response_dof"),
             format!(
                 "DOF {} does not exist; expected 0..{}",
-                a.response_dof(),
+                a.common.response_dof,
                 n - 1
             ),
         ));
     }
     for f in model.forcing() {
-        if f.harmonic * hb.subharmonic > hb.harmonics {
+        // Both factors are bounded by HarmonicOptions::validate, so this cannot overflow.
+        let k = f.harmonic * hb.subharmonic;
+        if k > hb.harmonics {
             return Err(src.at(
                 &at("harmonics"),
-                format!(
-                    "the forcing acts at harmonic {} of ω/ν; expected harmonics ≥ {}",
-                    f.harmonic * hb.subharmonic,
-                    f.harmonic * hb.subharmonic
-                ),
+                format!("the forcing acts at harmonic {k} of ω/ν; expected harmonics ≥ {k}"),
             ));
         }
     }
@@ -443,9 +363,9 @@ fn validate_analysis(
         }
         Ok(())
     };
-    match a {
-        AnalysisSpec::Frf(f) => omega_range(&f.omega, "omega"),
-        AnalysisSpec::Continuation(c) => {
+    match &a.kind {
+        AnalysisKind::Frf(f) => omega_range(&f.omega, "omega"),
+        AnalysisKind::Continuation(c) => {
             param_range(&c.parameter, &c.range)?;
             finite(src, c.omega, &at("omega"))?;
             if c.omega <= 0.0 {
@@ -453,7 +373,7 @@ fn validate_analysis(
             }
             Ok(())
         }
-        AnalysisSpec::FoldCurve(f) => {
+        AnalysisKind::FoldCurve(f) => {
             omega_range(&f.omega, "omega")?;
             param_range(&f.parameter, &f.range)
         }

@@ -2,9 +2,9 @@
 //! grows), NAME.svg, NAME.png per analysis, and summary.json.
 
 use super::resolve::Study;
-use super::schema::AnalysisSpec;
-use crate::harmonic::fold_curve::{fold_curve, FoldCurve};
-use crate::harmonic::response::{continue_response, dof_amplitudes, ResponseCurve};
+use super::schema::{AnalysisKind, AnalysisSpec};
+use crate::harmonic::fold_curve::{fold_curve, FoldCurve, FoldEvent};
+use crate::harmonic::response::{continue_response, dof_amplitudes, CurveEvent, ResponseCurve};
 use crate::system::{Observer, ParamId, SecondOrderSystem, Status};
 use serde::Serialize;
 use std::fs::File;
@@ -24,6 +24,28 @@ pub struct SummaryEvent {
     /// ω at the event, for fold curves.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega: Option<f64>,
+}
+
+impl From<&CurveEvent> for SummaryEvent {
+    fn from(e: &CurveEvent) -> Self {
+        SummaryEvent {
+            kind: e.kind.clone(),
+            parameter: e.parameter,
+            amplitude: e.amplitude,
+            omega: None,
+        }
+    }
+}
+
+impl From<&FoldEvent> for SummaryEvent {
+    fn from(e: &FoldEvent) -> Self {
+        SummaryEvent {
+            kind: e.kind.clone(),
+            parameter: e.parameter,
+            amplitude: e.amplitude,
+            omega: Some(e.omega),
+        }
+    }
 }
 
 /// One analysis in summary.json.
@@ -59,7 +81,7 @@ pub struct Summary {
 impl Summary {
     /// True when every analysis succeeded.
     pub fn all_succeeded(&self) -> bool {
-        self.analyses.iter().all(|a| a.status == "success")
+        self.analyses.iter().all(|a| a.detail.is_success())
     }
 }
 
@@ -143,12 +165,17 @@ impl Observer for StreamObserver<'_, '_> {
     }
 }
 
-/// Writes `value` as pretty JSON to `path` through a temporary file (never half-written).
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), OutputError> {
-    let tmp = path.with_extension("json.tmp");
-    let text = serde_json::to_string_pretty(value).expect("results serialise");
-    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
+/// Writes `bytes` to `path` through a temporary file, so a file is never half-written.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let tmp = crate::plot::partial_path(path);
+    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
     std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Writes `value` as pretty JSON to `path`, atomically.
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), OutputError> {
+    let text = serde_json::to_string_pretty(value).expect("results serialise");
+    write_atomic(path, text.as_bytes())
 }
 
 /// Runs every analysis (or only `only`) of `study` into `dir`. `progress` sees every point.
@@ -164,6 +191,8 @@ pub fn run(
         whirl_version: env!("CARGO_PKG_VERSION").to_string(),
         analyses: Vec::new(),
     };
+    // Rewritten after every analysis, so an interrupted study still says what finished.
+    write_json(&dir.join("summary.json"), &summary)?;
     for a in &study.analyses {
         if only.is_some_and(|o| o != a.name()) {
             continue;
@@ -173,7 +202,6 @@ pub fn run(
         summary.analyses.push(entry);
         write_json(&dir.join("summary.json"), &summary)?;
     }
-    write_json(&dir.join("summary.json"), &summary)?;
     Ok(summary)
 }
 
@@ -185,95 +213,37 @@ fn run_one(
 ) -> Result<SummaryEntry, OutputError> {
     let t0 = Instant::now();
     let name = a.name();
-    let hb = a.harmonic();
-    let csv_path = dir.join(format!("{name}.csv"));
-    let json_path = dir.join(format!("{name}.json"));
-    let files: Vec<String> = ["json", "csv", "svg", "png"]
-        .iter()
-        .map(|e| format!("{name}.{e}"))
-        .collect();
-    let (status, events) = match a {
-        AnalysisSpec::Frf(_) | AnalysisSpec::Continuation(_) => {
-            let (param, from, to, omega) = match a {
-                AnalysisSpec::Frf(f) => (ParamId::omega(), f.omega[0], f.omega[1], 0.0),
-                AnalysisSpec::Continuation(c) => (
-                    ParamId(c.parameter.clone()),
-                    c.range[0],
-                    c.range[1],
-                    c.omega,
-                ),
-                AnalysisSpec::FoldCurve(_) => unreachable!("matched above"),
-            };
-            let file = File::create(&csv_path).map_err(io_err(&csv_path))?;
-            let mut csv = CsvStream {
-                out: BufWriter::new(file),
-                ndof: study.model.ndof(),
-                error: None,
-                progress,
-            };
-            csv.header(&param.0);
-            let mut obs = StreamObserver {
-                csv: &mut csv,
-                response_dof: a.response_dof(),
-            };
-            let curve = continue_response(
-                study.model.clone(),
-                &hb,
-                a.continuation(),
-                param,
-                from,
-                to,
-                omega,
-                a.response_dof(),
-                &mut obs,
-            );
-            if let Some(e) = csv.error.take() {
-                return Err(OutputError::Io {
-                    path: csv_path.display().to_string(),
-                    source: e,
-                });
-            }
-            write_json(&json_path, &curve)?;
-            render_response(&curve, dir, name)?;
-            let events = curve
-                .events
-                .iter()
-                .map(|e| SummaryEvent {
-                    kind: e.kind.clone(),
-                    parameter: e.parameter,
-                    amplitude: e.amplitude,
-                    omega: None,
-                })
-                .collect();
-            (curve.status, events)
+    let (status, events) = match &a.kind {
+        AnalysisKind::Frf(f) => {
+            let range = (ParamId::omega(), f.omega[0], f.omega[1], 0.0);
+            run_response(study, a, range, dir, progress)?
         }
-        AnalysisSpec::FoldCurve(f) => {
+        AnalysisKind::Continuation(c) => {
+            let range = (
+                ParamId(c.parameter.clone()),
+                c.range[0],
+                c.range[1],
+                c.omega,
+            );
+            run_response(study, a, range, dir, progress)?
+        }
+        AnalysisKind::FoldCurve(f) => {
             let curve = fold_curve(
                 study.model.clone(),
-                &hb,
-                &f.continuation,
+                &a.harmonic(),
+                &a.common.continuation,
                 f.omega,
                 ParamId(f.parameter.clone()),
                 f.range[0],
                 f.range[1],
                 f.fold,
-                f.response_dof,
+                a.common.response_dof,
                 progress,
             );
-            write_fold_csv(&curve, &csv_path)?;
-            write_json(&json_path, &curve)?;
-            render_fold(&curve, dir, name)?;
-            let events = curve
-                .events
-                .iter()
-                .map(|e| SummaryEvent {
-                    kind: e.kind.clone(),
-                    parameter: e.parameter,
-                    amplitude: e.amplitude,
-                    omega: Some(e.omega),
-                })
-                .collect();
-            (curve.status, events)
+            write_fold_csv(&curve, &dir.join(format!("{name}.csv")))?;
+            write_json(&dir.join(format!("{name}.json")), &curve)?;
+            render(dir, name, |p| crate::plot::fold_curve(&curve, p))?;
+            (curve.status, curve.events.iter().map(Into::into).collect())
         }
     };
     Ok(SummaryEntry {
@@ -282,9 +252,56 @@ fn run_one(
         status: status.label().to_string(),
         detail: status,
         wall_seconds: t0.elapsed().as_secs_f64(),
-        files,
+        files: ["json", "csv", "svg", "png"]
+            .iter()
+            .map(|e| format!("{name}.{e}"))
+            .collect(),
         events,
     })
+}
+
+/// An `frf` or `continuation` analysis: `(parameter, from, to, fixed ω)`, CSV streamed.
+fn run_response(
+    study: &Study,
+    a: &AnalysisSpec,
+    (param, from, to, omega): (ParamId, f64, f64, f64),
+    dir: &Path,
+    progress: &mut dyn Observer,
+) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
+    let name = a.name();
+    let csv_path = dir.join(format!("{name}.csv"));
+    let file = File::create(&csv_path).map_err(io_err(&csv_path))?;
+    let mut csv = CsvStream {
+        out: BufWriter::new(file),
+        ndof: study.model.ndof(),
+        error: None,
+        progress,
+    };
+    csv.header(&param.0);
+    let mut obs = StreamObserver {
+        csv: &mut csv,
+        response_dof: a.common.response_dof,
+    };
+    let curve = continue_response(
+        study.model.clone(),
+        &a.harmonic(),
+        &a.common.continuation,
+        param,
+        from,
+        to,
+        omega,
+        a.common.response_dof,
+        &mut obs,
+    );
+    if let Some(e) = csv.error.take() {
+        return Err(OutputError::Io {
+            path: csv_path.display().to_string(),
+            source: e,
+        });
+    }
+    write_json(&dir.join(format!("{name}.json")), &curve)?;
+    render(dir, name, |p| crate::plot::response_curve(&curve, p))?;
+    Ok((curve.status, curve.events.iter().map(Into::into).collect()))
 }
 
 fn write_fold_csv(curve: &FoldCurve, path: &Path) -> Result<(), OutputError> {
@@ -295,23 +312,22 @@ fn write_fold_csv(curve: &FoldCurve, path: &Path) -> Result<(), OutputError> {
             p.omega, p.parameter, p.amplitude
         ));
     }
-    std::fs::write(path, s).map_err(io_err(path))
+    write_atomic(path, s.as_bytes())
 }
 
-/// Renders NAME.svg and NAME.png of a response curve.
-pub fn render_response(curve: &ResponseCurve, dir: &Path, name: &str) -> Result<(), OutputError> {
+/// Renders NAME.svg and NAME.png with `draw`; returns their paths.
+fn render(
+    dir: &Path,
+    name: &str,
+    draw: impl Fn(&Path) -> Result<(), crate::plot::PlotError>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let mut files = Vec::new();
     for ext in ["svg", "png"] {
-        crate::plot::response_curve(curve, &dir.join(format!("{name}.{ext}")))?;
+        let path = dir.join(format!("{name}.{ext}"));
+        draw(&path)?;
+        files.push(path);
     }
-    Ok(())
-}
-
-/// Renders NAME.svg and NAME.png of a fold curve.
-pub fn render_fold(curve: &FoldCurve, dir: &Path, name: &str) -> Result<(), OutputError> {
-    for ext in ["svg", "png"] {
-        crate::plot::fold_curve(curve, &dir.join(format!("{name}.{ext}")))?;
-    }
-    Ok(())
+    Ok(files)
 }
 
 /// Re-renders the plots of a saved result `DIR/NAME.json` without solving.
@@ -325,16 +341,15 @@ pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
         .and_then(|s| s.to_str())
         .ok_or_else(|| format!("{}: expected a file NAME.json", json.display()))?;
     let kind = value.get("kind").and_then(|k| k.as_str()).unwrap_or("");
-    match kind {
+    let bad = |e: serde_json::Error| format!("{}: {e}", json.display());
+    let files = match kind {
         "frf" | "continuation" => {
-            let c: ResponseCurve =
-                serde_json::from_value(value).map_err(|e| format!("{}: {e}", json.display()))?;
-            render_response(&c, dir, name).map_err(|e| e.to_string())?;
+            let c: ResponseCurve = serde_json::from_value(value).map_err(bad)?;
+            render(dir, name, |p| crate::plot::response_curve(&c, p))
         }
         "fold_curve" => {
-            let c: FoldCurve =
-                serde_json::from_value(value).map_err(|e| format!("{}: {e}", json.display()))?;
-            render_fold(&c, dir, name).map_err(|e| e.to_string())?;
+            let c: FoldCurve = serde_json::from_value(value).map_err(bad)?;
+            render(dir, name, |p| crate::plot::fold_curve(&c, p))
         }
         other => {
             return Err(format!(
@@ -342,9 +357,6 @@ pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
                 json.display()
             ))
         }
-    }
-    Ok(vec![
-        dir.join(format!("{name}.svg")),
-        dir.join(format!("{name}.png")),
-    ])
+    };
+    files.map_err(|e| e.to_string())
 }

@@ -1,56 +1,70 @@
-//! The study-file schema: TOML, `deny_unknown_fields`, `kind` tags in snake_case, SI units,
+//! The study-file schema: TOML, unknown keys rejected, `kind` tags in snake_case, SI units,
 //! keys identical to the Rust field names. Defaults come from the option structs' `Default`.
+//!
+//! Tables with a `kind` are dispatched here by reading `kind` first and deserialising the
+//! concrete struct from the span-keeping toml_edit document. (serde's internally tagged enums
+//! buffer their content and lose every position inside the table.)
 
+use super::error::{Seg, Source, StudyError};
 use crate::continuation::ContinuationOptions;
 use crate::harmonic::HarmonicOptions;
+use serde::de::{DeserializeOwned, IntoDeserializer};
 use serde::Deserialize;
+use toml_edit::{InlineTable, Value};
 
 /// A whole study: a name, one model, a list of analyses.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug)]
 pub struct StudyFile {
     /// Plain file name; the default output folder is `output/<name>/`.
     pub name: String,
     /// The model every analysis runs on.
     pub model: ModelSpec,
     /// The analyses, run in order.
-    #[serde(default)]
     pub analysis: Vec<AnalysisSpec>,
 }
 
 /// Model kinds.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Clone, Debug)]
 pub enum ModelSpec {
-    /// M q'' + C q' + K q + f_nl = a · f cos(ω t) with dense symmetric matrices.
-    Mechanical {
-        /// Mass matrix [kg], symmetric positive definite.
-        mass: Vec<Vec<f64>>,
-        /// Damping matrix [N·s/m], symmetric; zero when omitted.
-        #[serde(default)]
-        damping: Option<Vec<Vec<f64>>>,
-        /// Stiffness matrix [N/m], symmetric.
-        stiffness: Vec<Vec<f64>>,
-        /// Local nonlinear elements.
-        #[serde(default)]
-        nonlinear: Vec<ElementSpec>,
-        /// The harmonic excitation.
-        forcing: ForcingSpec,
-    },
-    /// m x'' + c x' + k x + γ x³ = F cos(ω t).
-    Duffing {
-        /// m [kg].
-        #[serde(default = "one")]
-        mass: f64,
-        /// c [N·s/m].
-        damping: f64,
-        /// k [N/m].
-        stiffness: f64,
-        /// γ [N/m³].
-        cubic: f64,
-        /// F [N].
-        force: f64,
-    },
+    /// `kind = "mechanical"`.
+    Mechanical(MechanicalSpec),
+    /// `kind = "duffing"`.
+    Duffing(DuffingSpec),
+}
+
+/// M q'' + C q' + K q + f_nl = a · f cos(ω t) with dense symmetric matrices.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanicalSpec {
+    /// Mass matrix [kg], symmetric positive definite.
+    pub mass: Vec<Vec<f64>>,
+    /// Damping matrix [N·s/m], symmetric; zero when omitted.
+    #[serde(default)]
+    pub damping: Option<Vec<Vec<f64>>>,
+    /// Stiffness matrix [N/m], symmetric.
+    pub stiffness: Vec<Vec<f64>>,
+    /// Local nonlinear elements (dispatched on their own `kind`).
+    #[serde(skip)]
+    pub nonlinear: Vec<ElementSpec>,
+    /// The harmonic excitation.
+    pub forcing: ForcingSpec,
+}
+
+/// m x'' + c x' + k x + γ x³ = F cos(ω t).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DuffingSpec {
+    /// m [kg].
+    #[serde(default = "one")]
+    pub mass: f64,
+    /// c [N·s/m].
+    pub damping: f64,
+    /// k [N/m].
+    pub stiffness: f64,
+    /// γ [N/m³].
+    pub cubic: f64,
+    /// F [N].
+    pub force: f64,
 }
 
 fn one() -> f64 {
@@ -65,50 +79,73 @@ pub struct ForcingSpec {
     pub amplitude: Vec<f64>,
 }
 
-/// Nonlinear element kinds. Each acts on `dof` (grounded) or between `dofs = [i, j]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ElementSpec {
-    /// f = coefficient · δ³ [N], coefficient [N/m³].
-    CubicSpring {
-        dof: Option<usize>,
-        dofs: Option<[usize; 2]>,
-        coefficient: f64,
-    },
-    /// f = c₁ δ + c₂ δ² + c₃ δ³ + … [N].
-    PolynomialSpring {
-        dof: Option<usize>,
-        dofs: Option<[usize; 2]>,
-        coefficients: Vec<f64>,
-    },
-    /// f = stiffness · (δ − gap) when δ > gap, else 0 [N].
-    UnilateralSpring {
-        dof: Option<usize>,
-        dofs: Option<[usize; 2]>,
-        gap: f64,
-        stiffness: f64,
-        /// Rounds the kink over this length [m] (default 0: exact).
-        #[serde(default)]
-        smoothing: f64,
-    },
-    /// f = coefficient · δ̇ |δ̇| [N], coefficient [N·s²/m²].
-    QuadraticDamper {
-        dof: Option<usize>,
-        dofs: Option<[usize; 2]>,
-        coefficient: f64,
-    },
+/// A nonlinear element: where it acts and its force law.
+#[derive(Clone, Debug)]
+pub struct ElementSpec {
+    /// `dof = i` (grounded) or `dofs = [i, j]` (between two DOFs).
+    pub attachment: AttachmentSpec,
+    /// The force law, from `kind`.
+    pub law: ElementLaw,
 }
 
-impl ElementSpec {
-    /// The attachment keys of any element.
-    pub fn attachment(&self) -> (Option<usize>, Option<[usize; 2]>) {
-        match *self {
-            ElementSpec::CubicSpring { dof, dofs, .. }
-            | ElementSpec::PolynomialSpring { dof, dofs, .. }
-            | ElementSpec::UnilateralSpring { dof, dofs, .. }
-            | ElementSpec::QuadraticDamper { dof, dofs, .. } => (dof, dofs),
-        }
-    }
+/// The attachment keys every element has.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttachmentSpec {
+    /// Grounded on this DOF.
+    pub dof: Option<usize>,
+    /// Between these two DOFs.
+    pub dofs: Option<[usize; 2]>,
+}
+
+/// Element force laws (δ the relative displacement).
+#[derive(Clone, Debug)]
+pub enum ElementLaw {
+    /// `cubic_spring`: f = coefficient · δ³ [N].
+    CubicSpring(CubicSpringSpec),
+    /// `polynomial_spring`: f = c₁ δ + c₂ δ² + c₃ δ³ + … [N].
+    PolynomialSpring(PolynomialSpringSpec),
+    /// `unilateral_spring`: f = stiffness · (δ − gap) when δ > gap, else 0 [N].
+    UnilateralSpring(UnilateralSpringSpec),
+    /// `quadratic_damper`: f = coefficient · δ̇ |δ̇| [N].
+    QuadraticDamper(QuadraticDamperSpec),
+}
+
+/// Keys of `cubic_spring`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CubicSpringSpec {
+    /// [N/m³].
+    pub coefficient: f64,
+}
+
+/// Keys of `polynomial_spring`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolynomialSpringSpec {
+    /// c₁, c₂, … [N/m^k].
+    pub coefficients: Vec<f64>,
+}
+
+/// Keys of `unilateral_spring`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnilateralSpringSpec {
+    /// Gap before contact [m].
+    pub gap: f64,
+    /// Contact stiffness [N/m].
+    pub stiffness: f64,
+    /// Rounds the kink over this length [m] (default 0: exact).
+    #[serde(default)]
+    pub smoothing: f64,
+}
+
+/// Keys of `quadratic_damper`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuadraticDamperSpec {
+    /// [N·s²/m²].
+    pub coefficient: f64,
 }
 
 fn default_harmonics() -> usize {
@@ -121,70 +158,19 @@ fn default_subharmonic() -> usize {
     HarmonicOptions::default().subharmonic
 }
 
-/// Analysis kinds.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum AnalysisSpec {
-    /// Frequency response: HB continued in ω.
-    Frf(FrfSpec),
-    /// HB continued in a named parameter at fixed ω.
-    Continuation(ContinuationSpec),
-    /// A fold of the FRF followed in (ω, a second parameter).
-    FoldCurve(FoldCurveSpec),
+/// An analysis: the keys every kind shares, and the kind's own.
+#[derive(Clone, Debug)]
+pub struct AnalysisSpec {
+    /// Shared keys.
+    pub common: CommonSpec,
+    /// The kind and its keys.
+    pub kind: AnalysisKind,
 }
 
-impl AnalysisSpec {
-    /// The analysis name.
-    pub fn name(&self) -> &str {
-        match self {
-            AnalysisSpec::Frf(a) => &a.name,
-            AnalysisSpec::Continuation(a) => &a.name,
-            AnalysisSpec::FoldCurve(a) => &a.name,
-        }
-    }
-    /// The `kind` tag.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            AnalysisSpec::Frf(_) => "frf",
-            AnalysisSpec::Continuation(_) => "continuation",
-            AnalysisSpec::FoldCurve(_) => "fold_curve",
-        }
-    }
-    /// Harmonic-balance options.
-    pub fn harmonic(&self) -> HarmonicOptions {
-        let (harmonics, samples, subharmonic) = match self {
-            AnalysisSpec::Frf(a) => (a.harmonics, a.samples, a.subharmonic),
-            AnalysisSpec::Continuation(a) => (a.harmonics, a.samples, a.subharmonic),
-            AnalysisSpec::FoldCurve(a) => (a.harmonics, a.samples, a.subharmonic),
-        };
-        HarmonicOptions {
-            harmonics,
-            samples,
-            subharmonic,
-        }
-    }
-    /// Continuation options.
-    pub fn continuation(&self) -> &ContinuationOptions {
-        match self {
-            AnalysisSpec::Frf(a) => &a.continuation,
-            AnalysisSpec::Continuation(a) => &a.continuation,
-            AnalysisSpec::FoldCurve(a) => &a.continuation,
-        }
-    }
-    /// The response DOF.
-    pub fn response_dof(&self) -> usize {
-        match self {
-            AnalysisSpec::Frf(a) => a.response_dof,
-            AnalysisSpec::Continuation(a) => a.response_dof,
-            AnalysisSpec::FoldCurve(a) => a.response_dof,
-        }
-    }
-}
-
-/// `kind = "frf"`.
+/// Keys every analysis has.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FrfSpec {
+pub struct CommonSpec {
     /// Plain file name of the outputs.
     pub name: String,
     /// Highest harmonic H (default 7).
@@ -196,8 +182,6 @@ pub struct FrfSpec {
     /// Subharmonic order ν (default 1).
     #[serde(default = "default_subharmonic")]
     pub subharmonic: usize,
-    /// [from, to] excitation frequency range [rad/s], 0 < from < to.
-    pub omega: [f64; 2],
     /// DOF whose amplitude is plotted (default 0).
     #[serde(default)]
     pub response_dof: usize,
@@ -206,50 +190,52 @@ pub struct FrfSpec {
     pub continuation: ContinuationOptions,
 }
 
-/// `kind = "continuation"`.
+impl CommonSpec {
+    const KEYS: [&'static str; 6] = [
+        "name",
+        "harmonics",
+        "samples",
+        "subharmonic",
+        "response_dof",
+        "continuation",
+    ];
+}
+
+/// Analysis kinds.
+#[derive(Clone, Debug)]
+pub enum AnalysisKind {
+    /// `frf`: HB continued in ω.
+    Frf(FrfSpec),
+    /// `continuation`: HB continued in a named parameter at fixed ω.
+    Continuation(ContinuationSpec),
+    /// `fold_curve`: a fold of the FRF followed in (ω, a second parameter).
+    FoldCurve(FoldCurveSpec),
+}
+
+/// Keys of `frf`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrfSpec {
+    /// [from, to] excitation frequency range [rad/s], 0 < from < to.
+    pub omega: [f64; 2],
+}
+
+/// Keys of `continuation`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContinuationSpec {
-    /// Plain file name of the outputs.
-    pub name: String,
-    /// Highest harmonic H.
-    #[serde(default = "default_harmonics")]
-    pub harmonics: usize,
-    /// AFT samples per period (0 = automatic).
-    #[serde(default = "default_samples")]
-    pub samples: usize,
-    /// Subharmonic order ν.
-    #[serde(default = "default_subharmonic")]
-    pub subharmonic: usize,
     /// The continued parameter, e.g. `forcing.amplitude`, `cubic`, `nonlinear[0].gap`.
     pub parameter: String,
     /// [from, to]: start value and end value of the parameter.
     pub range: [f64; 2],
     /// The fixed excitation frequency ω [rad/s].
     pub omega: f64,
-    /// DOF whose amplitude is plotted.
-    #[serde(default)]
-    pub response_dof: usize,
-    /// Continuation options.
-    #[serde(default)]
-    pub continuation: ContinuationOptions,
 }
 
-/// `kind = "fold_curve"`.
+/// Keys of `fold_curve`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FoldCurveSpec {
-    /// Plain file name of the outputs.
-    pub name: String,
-    /// Highest harmonic H.
-    #[serde(default = "default_harmonics")]
-    pub harmonics: usize,
-    /// AFT samples per period (0 = automatic).
-    #[serde(default = "default_samples")]
-    pub samples: usize,
-    /// Subharmonic order ν.
-    #[serde(default = "default_subharmonic")]
-    pub subharmonic: usize,
     /// [from, to] ω range [rad/s] of the FRF that finds the starting fold.
     pub omega: [f64; 2],
     /// The second parameter.
@@ -259,10 +245,198 @@ pub struct FoldCurveSpec {
     /// Which fold of the FRF to start from (0 = the first met from `omega[0]`).
     #[serde(default)]
     pub fold: usize,
-    /// DOF whose amplitude is reported.
-    #[serde(default)]
-    pub response_dof: usize,
-    /// Continuation options.
-    #[serde(default)]
-    pub continuation: ContinuationOptions,
+}
+
+impl AnalysisSpec {
+    /// The analysis name.
+    pub fn name(&self) -> &str {
+        &self.common.name
+    }
+    /// The `kind` tag.
+    pub fn kind(&self) -> &'static str {
+        match self.kind {
+            AnalysisKind::Frf(_) => "frf",
+            AnalysisKind::Continuation(_) => "continuation",
+            AnalysisKind::FoldCurve(_) => "fold_curve",
+        }
+    }
+    /// Harmonic-balance options.
+    pub fn harmonic(&self) -> HarmonicOptions {
+        HarmonicOptions {
+            harmonics: self.common.harmonics,
+            samples: self.common.samples,
+            subharmonic: self.common.subharmonic,
+        }
+    }
+}
+
+/// Parses a study file into its schema; every error is positioned.
+pub fn parse(src: &Source<'_>) -> Result<StudyFile, StudyError> {
+    let root = src.document().as_table();
+    for (key, _) in root.iter() {
+        if !["name", "model", "analysis"].contains(&key) {
+            let at = root.key(key).and_then(|k| k.span()).map_or(0, |r| r.start);
+            return Err(src.at_offset(
+                at,
+                format!("unknown field `{key}`, expected `name`, `model` or `analysis`"),
+            ));
+        }
+    }
+    let value = |key: &str| root.get(key).and_then(|i| i.clone().into_value().ok());
+    let name: String = match value("name") {
+        Some(v) => deserialize(src, v, &[Seg::from("name")])?,
+        None => return Err(src.at(&[], "expected `name = \"…\"` (the study name)")),
+    };
+    let Some(model) = value("model") else {
+        return Err(src.at(&[], "expected a `[model]` table"));
+    };
+    let model = parse_model(src, model)?;
+    let analysis = match root.get("analysis") {
+        None => Vec::new(),
+        Some(item) => {
+            let Some(Value::Array(list)) = item.clone().into_value().ok() else {
+                return Err(src.at(
+                    &[Seg::from("analysis")],
+                    "expected a list of `[[analysis]]` tables",
+                ));
+            };
+            let mut out = Vec::new();
+            for (i, a) in list.into_iter().enumerate() {
+                out.push(parse_analysis(src, a, i)?);
+            }
+            out
+        }
+    };
+    Ok(StudyFile {
+        name,
+        model,
+        analysis,
+    })
+}
+
+/// Deserialises `value` (found at `path`) into `T`, positioning serde's error.
+fn deserialize<T: DeserializeOwned>(
+    src: &Source<'_>,
+    value: Value,
+    path: &[Seg],
+) -> Result<T, StudyError> {
+    T::deserialize(value.into_deserializer()).map_err(|e| {
+        let message = e.message().trim().to_string();
+        match e.span() {
+            Some(span) => src.at_offset(span.start, message),
+            None => src.at(path, message),
+        }
+    })
+}
+
+/// A table whose `kind` has been read and removed; `take` splits off shared keys.
+struct Tagged {
+    kind: String,
+    table: InlineTable,
+}
+
+fn tagged(src: &Source<'_>, value: Value, path: &[Seg], what: &str) -> Result<Tagged, StudyError> {
+    let Value::InlineTable(mut table) = value else {
+        return Err(src.at(path, format!("expected a table for {what}")));
+    };
+    let Some(kind) = table.remove("kind") else {
+        return Err(src.at(path, format!("expected `kind = \"…\"` for {what}")));
+    };
+    let mut kpath = path.to_vec();
+    kpath.push(Seg::from("kind"));
+    let kind: String = deserialize(src, kind, &kpath)?;
+    Ok(Tagged { kind, table })
+}
+
+impl Tagged {
+    /// Removes and returns the entries named in `keys`.
+    fn take(&mut self, keys: &[&str]) -> Value {
+        let mut part = InlineTable::new();
+        for k in keys {
+            if let Some((key, v)) = self.table.remove_entry(k) {
+                part.insert_formatted(&key, v);
+            }
+        }
+        Value::InlineTable(part)
+    }
+    fn rest(self) -> Value {
+        Value::InlineTable(self.table)
+    }
+}
+
+fn unknown_kind(src: &Source<'_>, path: &[Seg], kind: &str, expected: &str) -> StudyError {
+    let mut kpath = path.to_vec();
+    kpath.push(Seg::from("kind"));
+    src.at(
+        &kpath,
+        format!("unknown kind `{kind}`; expected one of {expected}"),
+    )
+}
+
+fn parse_model(src: &Source<'_>, value: Value) -> Result<ModelSpec, StudyError> {
+    let path = [Seg::from("model")];
+    let mut t = tagged(src, value, &path, "the model")?;
+    match t.kind.as_str() {
+        "duffing" => Ok(ModelSpec::Duffing(deserialize(src, t.rest(), &path)?)),
+        "mechanical" => {
+            let elements = t.table.remove("nonlinear");
+            let mut spec: MechanicalSpec = deserialize(src, t.rest(), &path)?;
+            if let Some(list) = elements {
+                let epath = [Seg::from("model"), Seg::from("nonlinear")];
+                let Value::Array(list) = list else {
+                    return Err(src.at(&epath, "expected a list of element tables"));
+                };
+                for (e, v) in list.into_iter().enumerate() {
+                    spec.nonlinear.push(parse_element(src, v, e)?);
+                }
+            }
+            Ok(ModelSpec::Mechanical(spec))
+        }
+        other => Err(unknown_kind(src, &path, other, "`mechanical`, `duffing`")),
+    }
+}
+
+fn parse_element(src: &Source<'_>, value: Value, e: usize) -> Result<ElementSpec, StudyError> {
+    let path = [Seg::from("model"), Seg::from("nonlinear"), Seg::from(e)];
+    let mut t = tagged(src, value, &path, "a nonlinear element")?;
+    let attachment = deserialize(src, t.take(&["dof", "dofs"]), &path)?;
+    let kind = t.kind.clone();
+    let rest = t.rest();
+    let law = match kind.as_str() {
+        "cubic_spring" => ElementLaw::CubicSpring(deserialize(src, rest, &path)?),
+        "polynomial_spring" => ElementLaw::PolynomialSpring(deserialize(src, rest, &path)?),
+        "unilateral_spring" => ElementLaw::UnilateralSpring(deserialize(src, rest, &path)?),
+        "quadratic_damper" => ElementLaw::QuadraticDamper(deserialize(src, rest, &path)?),
+        other => {
+            return Err(unknown_kind(
+                src,
+                &path,
+                other,
+                "`cubic_spring`, `polynomial_spring`, `unilateral_spring`, `quadratic_damper`",
+            ))
+        }
+    };
+    Ok(ElementSpec { attachment, law })
+}
+
+fn parse_analysis(src: &Source<'_>, value: Value, i: usize) -> Result<AnalysisSpec, StudyError> {
+    let path = [Seg::from("analysis"), Seg::from(i)];
+    let mut t = tagged(src, value, &path, "an analysis")?;
+    let common = deserialize(src, t.take(&CommonSpec::KEYS), &path)?;
+    let kind = t.kind.clone();
+    let rest = t.rest();
+    let kind = match kind.as_str() {
+        "frf" => AnalysisKind::Frf(deserialize(src, rest, &path)?),
+        "continuation" => AnalysisKind::Continuation(deserialize(src, rest, &path)?),
+        "fold_curve" => AnalysisKind::FoldCurve(deserialize(src, rest, &path)?),
+        other => {
+            return Err(unknown_kind(
+                src,
+                &path,
+                other,
+                "`frf`, `continuation`, `fold_curve`",
+            ))
+        }
+    };
+    Ok(AnalysisSpec { common, kind })
 }
