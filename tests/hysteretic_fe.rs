@@ -102,8 +102,8 @@ fn slope(hs: &[f64], errs: &[f64]) -> f64 {
 }
 
 const MESHES: [usize; 3] = [8, 16, 32];
-/// Meshes of the threshold test (each bisection step is a dense complex eigen-solve).
-const THRESHOLD_MESHES: [usize; 3] = [4, 8, 16];
+/// Meshes of the threshold test.
+const THRESHOLD_MESHES: [usize; 3] = [8, 16, 32];
 
 /// Reference: the exact complex roots of the pinned–pinned shaft with η_h = 0.01 and
 /// c_e = ½η_h ρA ω₁ (Melanson & Zu 1998's modulus with the hysteretic sign of the mode), first
@@ -171,8 +171,8 @@ fn complex_roots_converge_to_exact_shaft() {
 /// zero), which with hysteretic damping is the undamped forward critical speed Ω_cr (ω = Ω) when
 /// η_h beats the external damping. FE with the exact model's sign convention
 /// (SignFrom::Undamped): the threshold is the FE's own forward critical speed and converges
-/// with order 1.8–2.8 on 4, 8, 16 elements to < 2e-5 relative at 16 (32 elements reach 2.4e-6
-/// but cost a minute of dense complex eigen-solves in the bisection). With the default
+/// with order 1.8–2.8 on 8, 16, 32 elements to < 5e-6 relative at 32 (observed 2.4e-6; each
+/// bisection step is a few Newton steps per mode, see `hysteretic.rs`). With the default
 /// damped-frequency sign the sign switches where Im λ = Ω instead; tolerance 1e-4 (the shift
 /// is of order ζ² ≈ 1e-5, plus the mesh error).
 #[test]
@@ -217,7 +217,7 @@ fn threshold_is_the_forward_critical_speed_like_the_exact_shaft() {
     );
     assert!(want > w1 && want < 1.05 * w1, "{want}");
     assert!(p > 1.8 && p < 2.8, "{p} {errs:?}");
-    assert!(errs[2] < 2e-5, "{errs:?}");
+    assert!(errs[2] < 5e-6, "{errs:?}");
     assert!(err_d < 1e-4, "{err_d}");
 }
 
@@ -409,4 +409,49 @@ fn rotor_route_matches_modal_and_critical_speed() {
     let th = threshold(&r, &speeds, &o).expect("unstable above the critical speed");
     println!("disk rotor: forward critical {crit:.6} rad/s, hysteretic threshold {th:.6}");
     assert!((th - crit).abs() < 1e-6 * crit, "{th} vs {crit}");
+}
+
+/// Per-element loss factors (a study's `loss_factor` per section) through
+/// `hysteretic_rotor::lossy_modes`. Reference: first-order perturbation — the loss adds
+/// ζ = (η_h/2)·(strain energy in the lossy elements)/(total strain energy) to a mode of an
+/// undamped rotor, so on a shaft symmetric about its middle, mode 1 (symmetric) with the loss on
+/// the left half only has half the damping ratio of the fully lossy shaft, up to the second-order
+/// change of the shape (η_h = 1e-3: observed 2.4e-7 relative; tolerance 1e-5). The fully lossy
+/// case equals `from_rotor` with the same loss factor (1e-10).
+#[test]
+fn loss_on_half_the_shaft_halves_the_damping_of_the_symmetric_mode() {
+    use whirl::fe::Bearing;
+    use whirl::modal::hysteretic::hysteretic_modes;
+    use whirl::modal::hysteretic_rotor::lossy_modes;
+    let n = 8;
+    let el = ShaftElement::new(LENGTH / n as f64, DIAMETER, 0.0, STEEL);
+    let b = |node| Bearing::constant(node, [1e8, 0.0, 0.0, 1e8], [0.0; 4]);
+    let rotor = Rotor::new(vec![el; n], vec![], vec![b(0), b(n)]).unwrap();
+    let speed = 0.3 * w1();
+    let eta = 1e-3;
+    let full = lossy_modes(&rotor, &[eta; 8], speed, 2).unwrap().0;
+    let half_loss: Vec<f64> = (0..n).map(|e| if e < n / 2 { eta } else { 0.0 }).collect();
+    let half = lossy_modes(&rotor, &half_loss, speed, 2).unwrap().0;
+    let o = HystereticOptions {
+        loss_factor: eta,
+        modes: 2,
+        ..Default::default()
+    };
+    let direct = hysteretic_modes(&rotor, speed, &o).unwrap();
+    for k in 0..2 {
+        let (a, d) = (full[k].eigenvalue, direct[k].eigenvalue);
+        assert!(
+            (C64::new(a[0], a[1]) - C64::new(d[0], d[1])).norm()
+                < 1e-10 * full[k].natural_frequency,
+            "{a:?} {d:?}"
+        );
+        let ratio = half[k].damping_ratio / full[k].damping_ratio;
+        println!(
+            "mode {k} ({:?}): ζ full {:.6e}, half {:.6e}, ratio {ratio:.9}",
+            full[k].whirl, full[k].damping_ratio, half[k].damping_ratio
+        );
+        // Below η_h/2: the bearings store part of the strain energy.
+        assert!(full[k].damping_ratio < eta / 2.0 && full[k].damping_ratio > 0.9 * eta / 2.0);
+        assert!((ratio - 0.5).abs() < 5e-6, "{ratio}");
+    }
 }

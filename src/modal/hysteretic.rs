@@ -30,9 +30,11 @@
 //! Per mode, a fixed point on the mode's whirl frequency: start from the mode of the rotor
 //! without hysteretic damping (λ₀, shape φ₀, whirl direction d = ±1 from the orbit energy
 //! Σ|F|² vs Σ|B|²); set ν = d·ω − Ω with ω = Im λ, η_eq = η_h / max(|ν|, ν_min) (the cap is
-//! reported), solve the complex quadratic eigenproblem (M s² + C s + K + H(ω)) φ = 0 densely,
-//! take the eigenvalue with Im λ > 0 whose shape has the largest MAC with the previous one, and
-//! repeat until |Δλ|/|λ| < `tolerance`. On an axisymmetric rotor H restricted to the mode's
+//! reported), solve the complex quadratic eigenproblem (M s² + C s + K + H(ω)) φ = 0 for the
+//! eigenpair nearest the previous one by Newton's method on the bordered system (one (n+1)²
+//! complex LU per step, quadratic convergence; if Newton strays — MAC with the previous shape
+//! below 0.9 — the full dense eigen-solve and the pair with the largest MAC), and repeat until
+//! |Δλ|/|λ| < `tolerance`. On an axisymmetric rotor H restricted to the mode's
 //! circular subspace depends on sgn ν only, so the iteration stops after two or three solves;
 //! with anisotropic bearings ω matters and the iteration converges linearly.
 //!
@@ -155,29 +157,47 @@ pub struct HystereticProblem {
     pub undamped: (Mat<f64>, Mat<f64>),
 }
 
-fn elements_with(rotor: &Rotor, eta: impl Fn(f64) -> f64) -> Vec<(usize, crate::fe::ShaftElement)> {
+fn elements_with(
+    rotor: &Rotor,
+    eta: impl Fn(usize, f64) -> f64,
+) -> Vec<(usize, crate::fe::ShaftElement)> {
     rotor
         .elements()
         .iter()
-        .map(|(n, e)| {
+        .enumerate()
+        .map(|(i, (n, e))| {
             let mut e = e.clone();
-            e.internal_damping = eta(e.internal_damping);
+            e.internal_damping = eta(i, e.internal_damping);
             (*n, e)
         })
         .collect()
 }
 
 impl HystereticProblem {
-    /// The rotor's matrices at `speed` [rad/s]; the rotor's own viscous internal damping stays.
+    /// The rotor's matrices at `speed` [rad/s] with a unit loss on every shaft element (the
+    /// loss factor then comes from [`HystereticOptions::loss_factor`]); the rotor's own viscous
+    /// internal damping stays.
     pub fn from_rotor(rotor: &Rotor, speed: f64) -> Self {
+        Self::with_loss_factors(rotor, speed, &vec![1.0; rotor.elements().len()])
+    }
+
+    /// As [`HystereticProblem::from_rotor`] with the loss factor η_h,e of each shaft element
+    /// (`loss[e]`, in the order of `rotor.elements()`) built into K_s = Σ η_h,e K_e and K_c:
+    /// solve it with `loss_factor = 1`.
+    pub fn with_loss_factors(rotor: &Rotor, speed: f64, loss: &[f64]) -> Self {
+        assert_eq!(
+            loss.len(),
+            rotor.elements().len(),
+            "one loss factor per element"
+        );
         let (damping, stiffness) = rotor.matrices_at(speed);
-        let unit = Rotor::with_element_nodes(elements_with(rotor, |_| 1.0), vec![], vec![])
+        let unit = Rotor::with_element_nodes(elements_with(rotor, |i, _| loss[i]), vec![], vec![])
             .expect("the rotor's own elements assemble");
         let (ks, k0) = unit.matrices_at(0.0);
         let (_, k1) = unit.matrices_at(1.0);
         let kc = &k1 - &k0;
         let plain = Rotor::with_element_nodes(
-            elements_with(rotor, |_| 0.0),
+            elements_with(rotor, |_, _| 0.0),
             rotor.disks().to_vec(),
             rotor.bearings().to_vec(),
         )
@@ -236,6 +256,31 @@ impl HystereticProblem {
             }
         }
         out
+    }
+
+    /// A degenerate pair (an isotropic rotor without gyroscopic split, e.g. at rest or without
+    /// disks) has arbitrary, possibly planar, shapes: replaces them by their forward and
+    /// backward circular parts so each mode has a whirl direction. `pairs` sorted by |λ|.
+    fn split_degenerate(&self, pairs: &mut [(C64, Vec<C64>)]) {
+        let norm = |v: &[C64]| v.iter().map(|z| z.norm_sqr()).sum::<f64>();
+        for k in 1..pairs.len() {
+            let (a, b) = (pairs[k - 1].0, pairs[k].0);
+            if (a - b).norm() <= 1e-8 * a.norm() {
+                let base = if norm(&pairs[k - 1].1) > 0.0 {
+                    pairs[k - 1].1.clone()
+                } else {
+                    pairs[k].1.clone()
+                };
+                let (f, b) = (
+                    self.circular_part(&base, 1.0),
+                    self.circular_part(&base, -1.0),
+                );
+                if norm(&f) > 1e-12 * norm(&base) && norm(&b) > 1e-12 * norm(&base) {
+                    pairs[k - 1].1 = f;
+                    pairs[k].1 = b;
+                }
+            }
+        }
     }
 
     /// +1 when the shape whirls forward overall (Σ|X + iY|² > Σ|X − iY|² over the nodes whose
@@ -317,6 +362,83 @@ fn real_eigenpairs(
         .collect())
 }
 
+/// The eigenpair of M s² + C s + (K_re + i K_im) nearest the start (λ₀, φ₀) by Newton's method
+/// on the bordered system [T(λ), T'(λ)φ; φ₀ᴴ, 0] [Δφ; Δλ] = −[T(λ)φ; φ₀ᴴφ − 1] (Ruhe, *Algorithms
+/// for the nonlinear eigenvalue problem*, SIAM J. Numer. Anal. 10, 1973), T(λ) = M λ² + C λ + K:
+/// one n + 1 complex LU per step instead of the 2n × 2n eigen-solve, converging quadratically
+/// from the mode without (or with the previous) hysteretic term. `None` if ‖T(λ)φ‖ does not
+/// fall below 1e-12 ‖T‖‖φ‖ in 20 steps.
+fn newton_eigenpair(
+    mass: &Mat<f64>,
+    damping: &Mat<f64>,
+    k_re: &Mat<f64>,
+    k_im: &Mat<f64>,
+    start: (C64, &[C64]),
+) -> Option<(C64, Vec<C64>)> {
+    let n = mass.nrows();
+    let norm = start.1.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    if norm == 0.0 || !norm.is_finite() {
+        return None;
+    }
+    let c: Vec<C64> = start.1.iter().map(|z| *z * (1.0 / norm)).collect();
+    let mut phi = c.clone();
+    let mut lambda = start.0;
+    let scale = |l: C64| {
+        let mut big = 0.0f64;
+        for j in 0..n {
+            for i in 0..n {
+                let t = C64::new(k_re[(i, j)], k_im[(i, j)])
+                    + l * damping[(i, j)]
+                    + l * l * mass[(i, j)];
+                big = big.max(t.norm());
+            }
+        }
+        big
+    };
+    let t_norm = scale(lambda).max(f64::MIN_POSITIVE);
+    let mut jac = Mat::<C64>::zeros(n + 1, n + 1);
+    let mut rhs = Mat::<C64>::zeros(n + 1, 1);
+    for _ in 0..20 {
+        for j in 0..n {
+            for i in 0..n {
+                jac[(i, j)] = C64::new(k_re[(i, j)], k_im[(i, j)])
+                    + lambda * damping[(i, j)]
+                    + lambda * lambda * mass[(i, j)];
+            }
+        }
+        let mut resid = 0.0f64;
+        for i in 0..n {
+            let (mut r, mut d) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+            for j in 0..n {
+                r += jac[(i, j)] * phi[j];
+                d += (lambda * (2.0 * mass[(i, j)]) + damping[(i, j)]) * phi[j];
+            }
+            rhs[(i, 0)] = -r;
+            jac[(i, n)] = d;
+            resid = resid.max(r.norm());
+        }
+        let mut cphi = C64::new(0.0, 0.0);
+        for j in 0..n {
+            jac[(n, j)] = c[j].conj();
+            cphi += c[j].conj() * phi[j];
+        }
+        jac[(n, n)] = C64::new(0.0, 0.0);
+        rhs[(n, 0)] = C64::new(1.0, 0.0) - cphi;
+        if resid <= 1e-12 * t_norm && (cphi - 1.0).norm() <= 1e-12 {
+            return Some((lambda, phi));
+        }
+        let step = jac.partial_piv_lu().solve(&rhs);
+        for j in 0..n {
+            phi[j] += step[(j, 0)];
+        }
+        lambda += step[(n, 0)];
+        if !lambda.re.is_finite() || !lambda.im.is_finite() {
+            return None;
+        }
+    }
+    None
+}
+
 /// The pair whose shape best matches `shape` (MAC), ties to the nearest λ.
 fn best_match(pairs: &[(C64, Vec<C64>)], shape: &[C64], near: C64) -> Option<usize> {
     let mut best: Option<(usize, f64, f64)> = None;
@@ -343,25 +465,7 @@ pub fn hysteretic_modes_of(
     let p = problem;
     let mut start = real_eigenpairs(&p.mass, &p.damping, &p.stiffness)?;
     start.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
-    // A degenerate pair (an isotropic rotor without gyroscopic split, e.g. at rest or without
-    // disks) has arbitrary, possibly planar, shapes: replace them by their forward and
-    // backward circular parts so each mode has a whirl direction.
-    for k in 1..start.len() {
-        let (a, b) = (start[k - 1].0, start[k].0);
-        if (a - b).norm() <= 1e-8 * a.norm() {
-            let base = if start[k - 1].1.iter().map(|z| z.norm_sqr()).sum::<f64>() > 0.0 {
-                start[k - 1].1.clone()
-            } else {
-                start[k].1.clone()
-            };
-            let (f, b) = (p.circular_part(&base, 1.0), p.circular_part(&base, -1.0));
-            let norm = |v: &[C64]| v.iter().map(|z| z.norm_sqr()).sum::<f64>();
-            if norm(&f) > 1e-12 * norm(&base) && norm(&b) > 1e-12 * norm(&base) {
-                start[k - 1].1 = f;
-                start[k].1 = b;
-            }
-        }
-    }
+    p.split_degenerate(&mut start);
     start.truncate(options.modes);
     let undamped = if options.sign_from == SignFrom::Undamped {
         Some(real_eigenpairs(&p.mass, &p.undamped.0, &p.undamped.1)?)
@@ -391,12 +495,19 @@ pub fn hysteretic_modes_of(
             eta_eq = options.loss_factor / nu.abs().max(floor).max(f64::MIN_POSITIVE);
             let k_re = &p.stiffness + &p.loss_circulatory * (eta_eq * omega);
             let k_im = &p.loss_stiffness * (eta_eq * w);
-            let pairs = complex_eigenpairs(&p.mass, &p.damping, &k_re, &k_im)?;
             iterations += 1;
-            let Some(i) = best_match(&pairs, &shape, lambda) else {
-                return Err(ModalError::NoConvergence);
-            };
-            let (l1, s1) = pairs[i].clone();
+            // Newton from the current pair; the full eigen-solve when it strays (another mode).
+            let (l1, s1) =
+                match newton_eigenpair(&p.mass, &p.damping, &k_re, &k_im, (lambda, &shape)) {
+                    Some((l, s)) if mac(&s, &shape) > 0.9 && l.im > 0.0 => (l, s),
+                    _ => {
+                        let pairs = complex_eigenpairs(&p.mass, &p.damping, &k_re, &k_im)?;
+                        let Some(i) = best_match(&pairs, &shape, lambda) else {
+                            return Err(ModalError::NoConvergence);
+                        };
+                        pairs[i].clone()
+                    }
+                };
             let change = (l1 - lambda).norm() / l1.norm();
             lambda = l1;
             shape = s1;
@@ -427,6 +538,18 @@ pub fn hysteretic_modes_of(
             },
             shape,
         });
+    }
+    // The loss keeps a pair degenerate where it was (at rest): split its shapes again.
+    let mut pairs: Vec<(C64, Vec<C64>)> = out
+        .iter_mut()
+        .map(|m| {
+            let l = C64::new(m.eigenvalue[0], m.eigenvalue[1]);
+            (l, std::mem::take(&mut m.shape))
+        })
+        .collect();
+    p.split_degenerate(&mut pairs);
+    for (m, (_, shape)) in out.iter_mut().zip(pairs) {
+        m.shape = shape;
     }
     Ok(out)
 }

@@ -370,7 +370,7 @@ fn arnoldi_pass(
     Some(cands.into_iter().map(|(l, s)| (l, ritz(&s))).collect())
 }
 
-fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
+pub(crate) fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
     let wn = lambda.norm();
     let nodes = rotor.nodes();
     let fb = |s: &[C64], node: usize| {

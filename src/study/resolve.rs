@@ -59,6 +59,7 @@ pub fn resolve_in(
             rotor: super::ross::build(&src, r, dir)?,
             rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),
             asymmetric: false,
+            loss_factors: None,
         }),
         other => build_model(&src, other)?,
     };

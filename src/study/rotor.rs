@@ -79,6 +79,10 @@ pub struct SectionSpec {
     /// Viscous internal damping η [s] (rotating-frame damping η K; default 0).
     #[serde(default)]
     pub internal_damping: f64,
+    /// Hysteretic internal damping: the loss factor η_h [-] of the shaft material (complex
+    /// modulus E(1 + i η_h sgn ν) in the rotating frame; default 0).
+    #[serde(default)]
+    pub loss_factor: f64,
     /// `[I₁, I₂]` [m⁴]: an asymmetric section (rotating frame; `stability_map` only).
     pub principal_second_moments: Option<[f64; 2]>,
 }
@@ -93,6 +97,9 @@ pub struct RotorModel {
     pub rotating: Result<crate::fe::AsymmetricRotor, String>,
     /// Whether any section is asymmetric (then only `stability_map` applies).
     pub asymmetric: bool,
+    /// The hysteretic loss factor of each shaft element (in `rotor.elements()` order), when
+    /// any section has one: `modal`, `campbell` and `stability` then solve the complex modes.
+    pub loss_factors: Option<Vec<f64>>,
 }
 
 /// A disk from geometry (`width`, `outer_diameter`, `inner_diameter`) or from values
@@ -361,6 +368,7 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
     }
     let mut elements = Vec::new();
     let mut rotating = Vec::new();
+    let mut loss = Vec::new();
     for (i, s) in spec.shaft.iter().enumerate() {
         let at = |k: &str| path!["model", "shaft", i, k];
         positive(src, s.length, &at("length"), "a section length [m]")?;
@@ -387,6 +395,23 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         if s.internal_damping < 0.0 {
             return Err(src.at(&at("internal_damping"), "expected η ≥ 0 [s]"));
         }
+        finite(src, s.loss_factor, &at("loss_factor"))?;
+        if !(0.0..1.0).contains(&s.loss_factor) {
+            return Err(src.at(
+                &at("loss_factor"),
+                format!(
+                    "expected a loss factor 0 ≤ η_h < 1, found {}",
+                    s.loss_factor
+                ),
+            ));
+        }
+        if s.loss_factor > 0.0 && s.principal_second_moments.is_some() {
+            return Err(src.at(
+                &at("loss_factor"),
+                "expected no loss factor on an asymmetric section (`stability_map` has none)",
+            ));
+        }
+        loss.extend(std::iter::repeat_n(s.loss_factor, s.elements));
         let outer_right = s.outer_diameter_right.unwrap_or(s.outer_diameter);
         let inner_right = s.inner_diameter_right.unwrap_or(s.inner_diameter);
         if s.outer_diameter_right.is_some() {
@@ -534,6 +559,7 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
             .shaft
             .iter()
             .any(|s| s.principal_second_moments.is_some()),
+        loss_factors: loss.iter().any(|&l| l > 0.0).then_some(loss),
     })
 }
 

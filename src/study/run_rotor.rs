@@ -4,6 +4,7 @@
 
 use super::rotor::{RotorAnalysis, RotorModel};
 use super::run::{render, write_atomic, write_json, OutputError, SummaryEvent};
+use crate::modal::hysteretic_rotor::{lossy_campbell, lossy_modal, lossy_stability};
 use crate::modal::{
     campbell, critical_speed_analysis, modal, stability, unbalance_response, CampbellOptions,
     CampbellPoint, CampbellResult, CriticalSpeedsResult, ModalOptions, ModalResult, Unbalance,
@@ -112,7 +113,11 @@ pub fn run(
     let file = |ext: &str| dir.join(format!("{name}.{ext}"));
     match a {
         RotorAnalysis::Modal(m) => {
-            let r = modal(&mut rotor, m.speed, &ModalOptions { modes: m.modes });
+            let options = ModalOptions { modes: m.modes };
+            let r = match &model.loss_factors {
+                Some(loss) => lossy_modal(&rotor, loss, m.speed, &options),
+                None => modal(&mut rotor, m.speed, &options),
+            };
             write_atomic(&file("csv"), modal_csv(&r).as_bytes())?;
             write_json(&file("json"), &r)?;
             render(dir, name, |p| crate::plot::modal(&r, p))?;
@@ -123,7 +128,11 @@ pub fn run(
                 modes: s.modes,
                 orders: s.orders.clone(),
             };
-            let r = campbell(&mut rotor, &linspace(s.speed, s.points), &opts);
+            let speeds = linspace(s.speed, s.points);
+            let r = match &model.loss_factors {
+                Some(loss) => lossy_campbell(&rotor, loss, &speeds, &opts),
+                None => campbell(&mut rotor, &speeds, &opts),
+            };
             write_atomic(&file("csv"), campbell_csv(&r.points).as_bytes())?;
             write_json(&file("json"), &r)?;
             render(dir, name, |p| crate::plot::campbell(&r, p))?;
@@ -141,7 +150,11 @@ pub fn run(
             Ok((r.status.clone(), critical_events(&r.campbell)))
         }
         RotorAnalysis::Stability(s) => {
-            let r = stability(&mut rotor, &linspace(s.speed, s.points), s.modes);
+            let speeds = linspace(s.speed, s.points);
+            let r = match &model.loss_factors {
+                Some(loss) => lossy_stability(&rotor, loss, &speeds, s.modes),
+                None => stability(&mut rotor, &speeds, s.modes),
+            };
             write_atomic(&file("csv"), campbell_csv(&r.points).as_bytes())?;
             write_json(&file("json"), &r)?;
             render(dir, name, |p| crate::plot::stability(&r, p))?;

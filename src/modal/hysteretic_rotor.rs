@@ -1,0 +1,227 @@
+//! The rotordynamic analyses of a rotor whose shaft elements carry hysteretic loss factors
+//! η_h,e (`loss_factor` per shaft section in study files): `modal`, `campbell` and `stability`
+//! with the complex modes of [`super::hysteretic`] in place of the real-matrix modes.
+//!
+//! Each speed solves the hysteretic fixed point of the `count + 4` lowest modes of the rotor
+//! without the loss (every mode from its own start, see `hysteretic.rs`), converts them to
+//! [`Mode`]s (frequencies, damping, whirl, orbits as for any mode) and tracks them over speed
+//! by the same MAC assignment as the Campbell diagram. Critical speeds are refined on the rotor
+//! without the loss: hysteretic damping moves the damped frequencies by O(η_h²) only, far
+//! below the located crossings' use. The threshold speed is the lowest speed at which one of
+//! the `count` lowest hysteretic modes has Re λ > 0, bisected to 1e-10 relative; on a shaft
+//! whose loss exceeds the external damping it is the forward critical speed, where the loss
+//! term of the forward mode changes sign (ν = ω − Ω passes zero).
+
+use super::campbell::{assign, rows, CampbellOptions, CampbellResult};
+use super::critical_speeds::critical_speeds;
+use super::hysteretic::{hysteretic_modes_of, HystereticOptions, HystereticProblem};
+use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode, Whirl, SCHEMA_VERSION};
+use crate::fe::Rotor;
+use crate::linalg::C64;
+use crate::system::Status;
+
+/// Modes of `rotor` at `speed` [rad/s] with element loss factors `loss`, lowest |λ| of the
+/// loss-free rotor first; the largest fixed-point change of a mode that did not converge is
+/// returned beside them.
+pub fn lossy_modes(
+    rotor: &Rotor,
+    loss: &[f64],
+    speed: f64,
+    count: usize,
+) -> Result<(Vec<Mode>, Option<f64>), ModalError> {
+    let problem = HystereticProblem::with_loss_factors(rotor, speed, loss);
+    let options = HystereticOptions {
+        loss_factor: 1.0,
+        modes: count,
+        ..Default::default()
+    };
+    let found = hysteretic_modes_of(&problem, &options)?;
+    let unconverged = found
+        .iter()
+        .filter(|m| !m.converged)
+        .map(|m| m.change)
+        .reduce(f64::max);
+    let mut at = rotor.clone();
+    at.set_speed(speed);
+    let modes = found
+        .into_iter()
+        .map(|m| {
+            let lambda = C64::new(m.eigenvalue[0], m.eigenvalue[1]);
+            mode(&at, lambda, m.shape)
+        })
+        .collect();
+    Ok((modes, unconverged))
+}
+
+fn not_converged(at: f64, change: Option<f64>) -> Status {
+    Status::CorrectorFailed {
+        at,
+        residual: change.filter(|c| c.is_finite()),
+    }
+}
+
+/// `modal` with hysteretic loss: the lowest `options.modes` modes at `speed` [rad/s].
+/// A mode whose fixed point does not converge is kept and the status says so.
+pub fn lossy_modal(rotor: &Rotor, loss: &[f64], speed: f64, options: &ModalOptions) -> ModalResult {
+    let (status, points) = match lossy_modes(rotor, loss, speed, options.modes) {
+        Ok((m, None)) => (Status::Success, m),
+        Ok((m, change)) => (not_converged(speed, change), m),
+        Err(_) => (Status::NonFinite { at: speed }, Vec::new()),
+    };
+    ModalResult {
+        schema_version: SCHEMA_VERSION,
+        kind: "modal".into(),
+        status,
+        speed,
+        points,
+    }
+}
+
+/// `count` hysteretic modes tracked over `speeds` (`tracks[t][k]` is mode t at `speeds[k]`),
+/// solved in parallel and tracked from the highest speed down as [`super::campbell::track`];
+/// the status notes the first speed at which a fixed point did not converge.
+#[allow(clippy::type_complexity)]
+pub fn lossy_track(
+    rotor: &Rotor,
+    loss: &[f64],
+    speeds: &[f64],
+    count: usize,
+) -> Result<(Vec<Vec<Mode>>, Status), (f64, ModalError)> {
+    use rayon::prelude::*;
+    let all: Vec<_> = speeds
+        .par_iter()
+        .map(|&s| lossy_modes(rotor, loss, s, count + 4).map_err(|e| (s, e)))
+        .collect();
+    let mut status = Status::Success;
+    let mut per_speed = Vec::with_capacity(all.len());
+    for (r, &s) in all.into_iter().zip(speeds) {
+        let (m, change) = r?;
+        if change.is_some() && status.is_success() {
+            status = not_converged(s, change);
+        }
+        per_speed.push(m);
+    }
+    let mut it = per_speed.into_iter().rev();
+    let mut first = it.next().unwrap_or_default();
+    first.truncate(count);
+    let mut tracks: Vec<Vec<Mode>> = first.into_iter().map(|m| vec![m]).collect();
+    for cand in it {
+        let prev: Vec<&Mode> = tracks.iter().filter_map(|t| t.last()).collect();
+        let picks = assign(&prev, &cand);
+        let mut cand: Vec<Option<Mode>> = cand.into_iter().map(Some).collect();
+        for (t, p) in picks.into_iter().enumerate() {
+            match cand.get_mut(p).and_then(Option::take) {
+                Some(m) => tracks[t].push(m),
+                None => return Err((speeds[0], ModalError::NoConvergence)),
+            }
+        }
+    }
+    for t in &mut tracks {
+        t.reverse();
+    }
+    tracks.sort_by(|a, b| {
+        let key = |m: &Mode| (m.damped_frequency, m.whirl != Whirl::Backward);
+        let (ka, kb) = (key(&a[0]), key(&b[0]));
+        ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+    });
+    Ok((tracks, status))
+}
+
+fn empty(kind: &str, speeds: &[f64], orders: &[f64]) -> CampbellResult {
+    CampbellResult {
+        schema_version: SCHEMA_VERSION,
+        kind: kind.into(),
+        status: Status::Success,
+        speeds: speeds.to_vec(),
+        orders: orders.to_vec(),
+        points: Vec::new(),
+        critical_speeds: Vec::new(),
+        threshold_speed: None,
+    }
+}
+
+/// `campbell` with hysteretic loss (critical speeds refined on the loss-free rotor).
+pub fn lossy_campbell(
+    rotor: &Rotor,
+    loss: &[f64],
+    speeds: &[f64],
+    options: &CampbellOptions,
+) -> CampbellResult {
+    let mut result = empty("campbell", speeds, &options.orders);
+    match lossy_track(rotor, loss, speeds, options.modes) {
+        Ok((tracks, status)) => {
+            result.status = status;
+            result.points = rows(speeds, &tracks);
+            let mut plain = rotor.clone();
+            result.critical_speeds = critical_speeds(&mut plain, speeds, &tracks, &options.orders);
+        }
+        Err((at, _)) => result.status = Status::NonFinite { at },
+    }
+    result
+}
+
+/// Largest Re λ of the `count` lowest hysteretic modes at `speed` (noise below 1e-12 |λ|
+/// counts as zero).
+fn growth(rotor: &Rotor, loss: &[f64], speed: f64, count: usize) -> Option<f64> {
+    let (modes, _) = lossy_modes(rotor, loss, speed, count).ok()?;
+    modes
+        .iter()
+        .map(|m| {
+            let g = m.eigenvalue[0];
+            if g.abs() <= 1e-12 * m.natural_frequency {
+                0.0
+            } else {
+                g
+            }
+        })
+        .reduce(f64::max)
+}
+
+/// `stability` with hysteretic loss: log decrements of `count` tracked modes over `speeds` and
+/// the threshold speed (the lowest speed where one of them grows), bisected to 1e-10.
+pub fn lossy_stability(
+    rotor: &Rotor,
+    loss: &[f64],
+    speeds: &[f64],
+    count: usize,
+) -> CampbellResult {
+    let mut result = empty("stability", speeds, &[1.0]);
+    let tracked = match lossy_track(rotor, loss, speeds, count) {
+        Ok((tracks, status)) => {
+            result.status = status;
+            result.points = rows(speeds, &tracks);
+            tracks.len()
+        }
+        Err((at, _)) => {
+            result.status = Status::NonFinite { at };
+            return result;
+        }
+    };
+    let points = &result.points;
+    let unstable = |k: usize| {
+        points[k * tracked..(k + 1) * tracked]
+            .iter()
+            .any(|p| p.damping_ratio < -1e-12)
+    };
+    let Some(k) = (0..speeds.len()).find(|&k| unstable(k)) else {
+        return result;
+    };
+    if k == 0 {
+        result.threshold_speed = Some(speeds[0]);
+        return result;
+    }
+    let (mut lo, mut hi) = (speeds[k - 1], speeds[k]);
+    while hi - lo > 1e-10 * hi.abs() {
+        let mid = 0.5 * (lo + hi);
+        match growth(rotor, loss, mid, count) {
+            Some(g) if g > 0.0 => hi = mid,
+            Some(_) => lo = mid,
+            None => {
+                result.status = Status::NonFinite { at: mid };
+                break;
+            }
+        }
+    }
+    result.threshold_speed = Some(0.5 * (lo + hi));
+    result
+}
