@@ -17,10 +17,14 @@
 
 use super::bearing::Bearing;
 use super::disk::Disk;
-use super::rotor::{Rotor, RotorError, DOFS_PER_NODE};
+use super::rotor::{Rotor, RotorError};
 use super::shaft::{Mat8, ShaftElement, XZ, YZ};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
+
+/// DOFs per node: the asymmetric shaft is lateral only (`[x, y, θx, θy]`; its base rotor is
+/// assembled with `DofSet::Lateral`).
+const DOFS_PER_NODE: usize = 4;
 
 /// A shaft element with principal second moments `[I₁, I₂]` [m⁴] in the rotating frame.
 #[derive(Clone, Debug, PartialEq)]

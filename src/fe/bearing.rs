@@ -153,6 +153,44 @@ impl Bearing {
     }
 }
 
+/// The axial stiffness and damping of a bearing or seal (ROSS `BearingElement`'s `kzz`,
+/// `czz`) on the axial DOF z of one node (to ground) or between two nodes, for a rotor with
+/// axial DOFs; each coefficient constant or over `speeds` as in [`Bearing`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxialBearing {
+    /// The node it acts on.
+    pub node: usize,
+    /// A second node for a bearing between two nodes (`None`: to ground).
+    pub to_node: Option<usize>,
+    /// Rotor speeds [rad/s] of the tables, strictly increasing (empty for constants).
+    pub speeds: Vec<f64>,
+    /// kzz [N/m].
+    pub stiffness: Coefficient,
+    /// czz [N·s/m].
+    pub damping: Coefficient,
+}
+
+impl AxialBearing {
+    /// A constant axial bearing to ground.
+    pub fn constant(node: usize, kzz: f64, czz: f64) -> Self {
+        AxialBearing {
+            node,
+            to_node: None,
+            speeds: Vec::new(),
+            stiffness: Coefficient::Constant(kzz),
+            damping: Coefficient::Constant(czz),
+        }
+    }
+
+    /// `(kzz, czz)` at `speed` [rad/s].
+    pub fn at(&self, speed: f64) -> (f64, f64) {
+        (
+            self.stiffness.at(&self.speeds, speed),
+            self.damping.at(&self.speeds, speed),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

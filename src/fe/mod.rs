@@ -12,7 +12,7 @@ pub mod rotor;
 pub mod shaft;
 
 pub use asymmetric_shaft::{AsymmetricRotor, AsymmetricShaftElement};
-pub use bearing::{Bearing, Coefficient};
+pub use bearing::{AxialBearing, Bearing, Coefficient};
 pub use disk::Disk;
-pub use rotor::{Rotor, RotorError};
+pub use rotor::{Dof, DofSet, Rotor, RotorError};
 pub use shaft::{Material, ShaftEffects, ShaftElement};

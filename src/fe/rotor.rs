@@ -1,19 +1,84 @@
 //! Assembly of shaft elements, disks and bearings into global matrices over the DOF map
-//! `node{i}.{x, y, theta_x, theta_y}`, and the assembled rotor as a [`SecondOrderSystem`]
-//! with the spin speed `speed` [rad/s] as its parameter:
+//! `node{i}.{x, y, theta_x, theta_y}` (lateral, the default) or, with
+//! [`DofSet::LateralAxialTorsional`], `node{i}.{x, y, theta_x, theta_y, z, theta_z}`, and the
+//! assembled rotor as a [`SecondOrderSystem`] with the spin speed `speed` [rad/s] as its
+//! parameter:
 //!
 //! M q̈ + (C_b(Ω) + C_i + Ω G) q̇ + (K + K_geo + K_b(Ω) + Ω K_c) q = f(t).
+//!
+//! The axial (z) and torsional (θz) DOFs are uncoupled from the lateral ones and from each
+//! other in this linear model (as in ROSS 3.0.0): no gyroscopic, bearing cross or torque
+//! terms join them, so each mode is lateral, axial or torsional.
 
-use super::bearing::Bearing;
+use super::bearing::{AxialBearing, Bearing};
 use super::disk::Disk;
-use super::shaft::{Mat8, ShaftElement};
+use super::shaft::{Mat2, Mat8, ShaftElement};
 use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem};
 use faer::Mat;
 
-/// Lateral DOFs per node: `[x, y, θx, θy]`.
-pub const DOFS_PER_NODE: usize = 4;
-/// Names of the DOFs of a node, in order.
-pub const DOF_NAMES: [&str; 4] = ["x", "y", "theta_x", "theta_y"];
+/// Names of the DOFs of a node, in order ([`DofSet::LateralAxialTorsional`] uses all six,
+/// [`DofSet::Lateral`] the first four).
+pub const DOF_NAMES: [&str; 6] = ["x", "y", "theta_x", "theta_y", "z", "theta_z"];
+
+/// Which DOFs each node carries.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DofSet {
+    /// `[x, y, θx, θy]`: bending in two planes.
+    #[default]
+    Lateral,
+    /// `[x, y, θx, θy, z, θz]`: bending plus the axial displacement z [m] and the twist θz
+    /// [rad] (ROSS's 6 DOF per node, in whirl's order: lateral first).
+    LateralAxialTorsional,
+}
+
+impl DofSet {
+    /// DOFs per node: 4 or 6.
+    pub fn per_node(&self) -> usize {
+        match self {
+            DofSet::Lateral => 4,
+            DofSet::LateralAxialTorsional => 6,
+        }
+    }
+
+    /// The study-file name: `lateral` or `lateral_axial_torsional`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            DofSet::Lateral => "lateral",
+            DofSet::LateralAxialTorsional => "lateral_axial_torsional",
+        }
+    }
+}
+
+/// One DOF of a node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dof {
+    /// Lateral displacement x [m].
+    X,
+    /// Lateral displacement y [m].
+    Y,
+    /// Rotation θx about x [rad].
+    ThetaX,
+    /// Rotation θy about y [rad].
+    ThetaY,
+    /// Axial displacement z [m] ([`DofSet::LateralAxialTorsional`] only).
+    Z,
+    /// Twist θz about the shaft axis [rad] ([`DofSet::LateralAxialTorsional`] only).
+    ThetaZ,
+}
+
+impl Dof {
+    /// Position within the node: x 0, y 1, θx 2, θy 3, z 4, θz 5.
+    pub fn offset(&self) -> usize {
+        match self {
+            Dof::X => 0,
+            Dof::Y => 1,
+            Dof::ThetaX => 2,
+            Dof::ThetaY => 3,
+            Dof::Z => 4,
+            Dof::ThetaZ => 5,
+        }
+    }
+}
 
 /// Why a rotor cannot be assembled.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -32,6 +97,12 @@ pub enum RotorError {
     /// No element starts at a node before the last one.
     #[error("no shaft element joins node {node} to node {}", node + 1)]
     Gap { node: usize },
+    /// Axial bearing coefficients on a rotor without axial DOFs.
+    #[error("axial bearing coefficients (kzz, czz) need dofs = \"lateral_axial_torsional\"")]
+    AxialWithoutDofs,
+    /// A model that supports lateral DOFs only.
+    #[error("{what} supports lateral DOFs only (dofs = \"lateral\")")]
+    LateralOnly { what: &'static str },
 }
 
 /// An assembled finite-element rotor. Each element joins its node `n` to `n + 1`; several
@@ -40,8 +111,10 @@ pub enum RotorError {
 pub struct Rotor {
     elements: Vec<(usize, ShaftElement)>,
     nodes: usize,
+    dofs: DofSet,
     disks: Vec<Disk>,
     bearings: Vec<Bearing>,
+    axial_bearings: Vec<AxialBearing>,
     positions: Vec<f64>,
     mass: Mat<f64>,
     /// Shaft bending + geometric stiffness (speed independent).
@@ -54,11 +127,21 @@ pub struct Rotor {
     stiffness_now: Mat<f64>,
 }
 
-fn add8(global: &mut Mat<f64>, e: usize, m: &Mat8) {
-    let o = DOFS_PER_NODE * e;
+/// Adds an element's lateral matrix at nodes `e`, `e + 1` (node size `per_node`).
+fn add8(global: &mut Mat<f64>, per_node: usize, e: usize, m: &Mat8) {
+    let at = |i: usize| per_node * (e + i / 4) + i % 4;
     for i in 0..8 {
         for j in 0..8 {
-            global[(o + i, o + j)] += m[(i, j)];
+            global[(at(i), at(j))] += m[(i, j)];
+        }
+    }
+}
+
+/// Adds an element's axial or torsional matrix on DOF `offset` of nodes `e`, `e + 1`.
+fn add2(global: &mut Mat<f64>, per_node: usize, e: usize, offset: usize, m: &Mat2) {
+    for i in 0..2 {
+        for j in 0..2 {
+            global[(per_node * (e + i) + offset, per_node * (e + j) + offset)] += m[(i, j)];
         }
     }
 }
@@ -82,6 +165,23 @@ impl Rotor {
         disks: Vec<Disk>,
         bearings: Vec<Bearing>,
     ) -> Result<Self, RotorError> {
+        Self::with_dofs(elements, disks, bearings, Vec::new(), DofSet::Lateral)
+    }
+
+    /// Assembles the rotor as [`Rotor::with_element_nodes`] with the DOF set `dofs` and, with
+    /// [`DofSet::LateralAxialTorsional`], the axial bearings `axial` (an error with
+    /// [`DofSet::Lateral`] unless empty). Disks add their mass on z and their polar inertia on
+    /// θz; no support acts on θz.
+    pub fn with_dofs(
+        elements: Vec<(usize, ShaftElement)>,
+        disks: Vec<Disk>,
+        bearings: Vec<Bearing>,
+        axial: Vec<AxialBearing>,
+        dofs: DofSet,
+    ) -> Result<Self, RotorError> {
+        if dofs == DofSet::Lateral && !axial.is_empty() {
+            return Err(RotorError::AxialWithoutDofs);
+        }
         if elements.is_empty() {
             return Err(RotorError::Empty);
         }
@@ -103,8 +203,12 @@ impl Rotor {
                 });
             }
         }
-        for (i, b) in bearings.iter().enumerate() {
-            for node in std::iter::once(b.node).chain(b.to_node) {
+        let ends = bearings
+            .iter()
+            .map(|b| (b.node, b.to_node))
+            .chain(axial.iter().map(|b| (b.node, b.to_node)));
+        for (i, (node, to_node)) in ends.enumerate() {
+            for node in std::iter::once(node).chain(to_node) {
                 if node > last {
                     return Err(RotorError::UnknownNode {
                         what: "bearing",
@@ -115,7 +219,8 @@ impl Rotor {
                 }
             }
         }
-        let n = DOFS_PER_NODE * (last + 1);
+        let per_node = dofs.per_node();
+        let n = per_node * (last + 1);
         let mut mass = Mat::zeros(n, n);
         let mut k = Mat::zeros(n, n);
         let mut g = Mat::zeros(n, n);
@@ -125,18 +230,35 @@ impl Rotor {
         for l in span_length.iter().flatten() {
             positions.push(positions.last().copied().unwrap_or(0.0) + l);
         }
+        let (z, tz) = (Dof::Z.offset(), Dof::ThetaZ.offset());
         for (e, el) in elements.iter() {
             let e = *e;
-            add8(&mut mass, e, &el.mass());
-            add8(&mut k, e, &(el.stiffness() + el.geometric_stiffness()));
-            add8(&mut g, e, &el.gyroscopic());
+            add8(&mut mass, per_node, e, &el.mass());
+            add8(
+                &mut k,
+                per_node,
+                e,
+                &(el.stiffness() + el.geometric_stiffness()),
+            );
+            add8(&mut g, per_node, e, &el.gyroscopic());
             if el.internal_damping != 0.0 {
-                add8(&mut ci, e, &el.internal_damping_matrix());
-                add8(&mut kc, e, &el.circulatory());
+                add8(&mut ci, per_node, e, &el.internal_damping_matrix());
+                add8(&mut kc, per_node, e, &el.circulatory());
+            }
+            if dofs == DofSet::LateralAxialTorsional {
+                let (ka, kt) = (el.axial_stiffness(), el.torsional_stiffness());
+                add2(&mut mass, per_node, e, z, &el.axial_mass());
+                add2(&mut k, per_node, e, z, &ka);
+                add2(&mut mass, per_node, e, tz, &el.torsional_mass());
+                add2(&mut k, per_node, e, tz, &kt);
+                if el.internal_damping != 0.0 {
+                    add2(&mut ci, per_node, e, z, &(ka * el.internal_damping));
+                    add2(&mut ci, per_node, e, tz, &(kt * el.internal_damping));
+                }
             }
         }
         for d in &disks {
-            let o = DOFS_PER_NODE * d.node;
+            let o = per_node * d.node;
             let (dm, dg) = (d.mass_matrix(), d.gyroscopic());
             for i in 0..4 {
                 for j in 0..4 {
@@ -144,12 +266,18 @@ impl Rotor {
                     g[(o + i, o + j)] += dg[(i, j)];
                 }
             }
+            if dofs == DofSet::LateralAxialTorsional {
+                mass[(o + z, o + z)] += d.mass;
+                mass[(o + tz, o + tz)] += d.polar_inertia;
+            }
         }
         let mut rotor = Rotor {
             elements,
             nodes: last + 1,
+            dofs,
             disks,
             bearings,
+            axial_bearings: axial,
             positions,
             mass,
             shaft_stiffness: k,
@@ -189,16 +317,77 @@ impl Rotor {
         &self.bearings
     }
 
-    /// Global index of `dof` (0 = x, 1 = y, 2 = θx, 3 = θy) at `node`.
-    pub fn dof(node: usize, dof: usize) -> usize {
-        DOFS_PER_NODE * node + dof
+    /// The axial bearings (kzz, czz).
+    pub fn axial_bearings(&self) -> &[AxialBearing] {
+        &self.axial_bearings
     }
 
-    /// The DOF map: `node3.x`, `node3.y`, `node3.theta_x`, `node3.theta_y`, … in global order.
+    /// The DOF set.
+    pub fn dof_set(&self) -> DofSet {
+        self.dofs
+    }
+
+    /// DOFs per node: 4 (lateral) or 6 (lateral, axial, torsional).
+    pub fn dofs_per_node(&self) -> usize {
+        self.dofs.per_node()
+    }
+
+    /// Global index of `dof` at `node`, `None` when the rotor does not have that DOF.
+    pub fn try_dof(&self, node: usize, dof: Dof) -> Option<usize> {
+        (dof.offset() < self.dofs_per_node() && node < self.nodes)
+            .then(|| self.dofs_per_node() * node + dof.offset())
+    }
+
+    /// Global index of `dof` at `node`.
+    ///
+    /// # Panics
+    /// If the rotor has no such DOF (z or θz on a lateral rotor).
+    pub fn dof(&self, node: usize, dof: Dof) -> usize {
+        assert!(
+            dof.offset() < self.dofs_per_node(),
+            "{dof:?} needs dofs = \"lateral_axial_torsional\""
+        );
+        self.dofs_per_node() * node + dof.offset()
+    }
+
+    /// The node and the DOF of global index `index`.
+    pub fn dof_of(&self, index: usize) -> (usize, Dof) {
+        const ALL: [Dof; 6] = [
+            Dof::X,
+            Dof::Y,
+            Dof::ThetaX,
+            Dof::ThetaY,
+            Dof::Z,
+            Dof::ThetaZ,
+        ];
+        let p = self.dofs_per_node();
+        (index / p, ALL[index % p])
+    }
+
+    /// The DOF map: `node3.x`, `node3.y`, `node3.theta_x`, `node3.theta_y` (and `node3.z`,
+    /// `node3.theta_z` with axial and torsional DOFs), … in global order.
     pub fn dof_labels(&self) -> Vec<String> {
+        let names = &DOF_NAMES[..self.dofs_per_node()];
         (0..self.nodes())
-            .flat_map(|n| DOF_NAMES.iter().map(move |d| format!("node{n}.{d}")))
+            .flat_map(|n| names.iter().map(move |d| format!("node{n}.{d}")))
             .collect()
+    }
+
+    /// Reassembles with other elements, disks and bearings but the same DOF set and axial
+    /// bearings.
+    pub fn rebuilt(
+        &self,
+        elements: Vec<(usize, ShaftElement)>,
+        disks: Vec<Disk>,
+        bearings: Vec<Bearing>,
+    ) -> Result<Self, RotorError> {
+        Self::with_dofs(
+            elements,
+            disks,
+            bearings,
+            self.axial_bearings.clone(),
+            self.dofs,
+        )
     }
 
     /// Total mass [kg] (shaft, disks and point masses).
@@ -237,8 +426,8 @@ impl Rotor {
         for b in &self.bearings {
             let kb = b.stiffness_at(speed);
             let cb = b.damping_at(speed);
-            let a = Self::dof(b.node, 0);
-            let other = b.to_node.map(|t| Self::dof(t, 0));
+            let a = self.dof(b.node, Dof::X);
+            let other = b.to_node.map(|t| self.dof(t, Dof::X));
             for i in 0..2 {
                 for j in 0..2 {
                     k[(a + i, a + j)] += kb[i][j];
@@ -252,6 +441,21 @@ impl Rotor {
                         c[(o + i, a + j)] -= cb[i][j];
                     }
                 }
+            }
+        }
+        for b in &self.axial_bearings {
+            let (kz, cz) = b.at(speed);
+            let a = self.dof(b.node, Dof::Z);
+            k[(a, a)] += kz;
+            c[(a, a)] += cz;
+            if let Some(t) = b.to_node {
+                let o = self.dof(t, Dof::Z);
+                k[(o, o)] += kz;
+                c[(o, o)] += cz;
+                k[(a, o)] -= kz;
+                c[(a, o)] -= cz;
+                k[(o, a)] -= kz;
+                c[(o, a)] -= cz;
             }
         }
         (c, k)

@@ -49,11 +49,29 @@
 //! uniform closed forms above. The geometric stiffness of the axial force does not depend on
 //! the section and is the same as for a uniform element; the internal damping uses the
 //! tapered K.
+//!
+//! # Axial and torsional DOFs
+//!
+//! With a rotor's optional axial and torsional DOFs (`DofSet::LateralAxialTorsional`) each node
+//! also has the axial displacement z and the twist θz. The element is then a bar and a torsion
+//! rod with linear shape functions N = [1 − ξ, ξ] (Przemieniecki 1968, §5; Friswell et al.
+//! 2010, §4.4): consistent mass ρ A L / 6 [2, 1; 1, 2] and stiffness E A / L [1, −1; −1, 1]
+//! on (z1, z2), and the same with the polar moment J_p = π (D⁴ − d⁴) / 32 = 2 I and G on
+//! (θz1, θz2). These are ROSS 3.0.0's axial and torsional terms of its 12 × 12 element
+//! (`ShaftElement.M`, `.K`: consistent, no coupling to the lateral DOFs, no gyroscopic or
+//! shear terms, and only the proportional `alpha M + beta K` damping). A tapered element
+//! integrates ∫ ρ A(z) Nᵀ N dz, ∫ E A(z) N'ᵀ N' dz (and J_p) by the same 5-point Gauss
+//! quadrature as its lateral matrices, exact here; ROSS instead takes the mean of the two end
+//! sections, which differs for conical elements by O((Δd / d)²). The viscous internal damping
+//! η adds η K_a and η K_t: z and θz are the same in the rotating and the fixed frame, so there
+//! is no circulatory term.
 
 use nalgebra::SMatrix;
 
 /// 8 × 8 element matrix over `[x1, y1, θx1, θy1, x2, y2, θx2, θy2]`.
 pub type Mat8 = SMatrix<f64, 8, 8>;
+/// 2 × 2 element matrix over `[z1, z2]` (axial) or `[θz1, θz2]` (torsion).
+pub type Mat2 = SMatrix<f64, 2, 2>;
 pub(crate) type Mat4 = SMatrix<f64, 4, 4>;
 
 /// An isotropic, linear-elastic shaft material.
@@ -209,6 +227,58 @@ impl ShaftElement {
                 - q(self.inner_diameter, self.inner_diameter_right))
     }
 
+    /// Polar moment of area J_p(ξ) = 2 I(ξ) [m⁴] at the fraction `xi` of the length.
+    pub fn polar_moment_at(&self, xi: f64) -> f64 {
+        2.0 * self.second_moment_at(xi)
+    }
+
+    /// `∫ s(z) Nᵀ N dz` and `∫ s(z) N'ᵀ N' dz` for the linear shape functions N = [1 − ξ, ξ]
+    /// with the section property `s(ξ)` (A or J_p): closed form when uniform, otherwise by
+    /// 5-point Gauss–Legendre quadrature (exact for s of degree ≤ 7).
+    fn bar_integrals(&self, s: impl Fn(f64) -> f64) -> (Mat2, Mat2) {
+        let l = self.length;
+        if self.is_uniform() {
+            let v = s(0.0);
+            return (
+                Mat2::new(2.0, 1.0, 1.0, 2.0) * (v * l / 6.0),
+                Mat2::new(1.0, -1.0, -1.0, 1.0) * (v / l),
+            );
+        }
+        let mut m = Mat2::zeros();
+        for (&t, &w) in GAUSS_T.iter().zip(&GAUSS_W) {
+            let x = 0.5 * (1.0 + t);
+            let wl = 0.5 * w * l * s(x);
+            let n = nalgebra::Vector2::new(1.0 - x, x);
+            m += n * n.transpose() * wl;
+        }
+        let mean = GAUSS_T
+            .iter()
+            .zip(&GAUSS_W)
+            .map(|(&t, &w)| 0.5 * w * s(0.5 * (1.0 + t)))
+            .sum::<f64>();
+        (m, Mat2::new(1.0, -1.0, -1.0, 1.0) * (mean / l))
+    }
+
+    /// Axial (bar) mass ρ ∫ A Nᵀ N dz [kg] over `[z1, z2]` (ρ A L / 6 [2, 1; 1, 2] uniform).
+    pub fn axial_mass(&self) -> Mat2 {
+        self.bar_integrals(|x| self.area_at(x)).0 * self.material.density
+    }
+
+    /// Axial stiffness E ∫ A N'ᵀ N' dz [N/m] over `[z1, z2]` (E A / L [1, −1; −1, 1] uniform).
+    pub fn axial_stiffness(&self) -> Mat2 {
+        self.bar_integrals(|x| self.area_at(x)).1 * self.material.youngs_modulus
+    }
+
+    /// Torsional inertia ρ ∫ J_p Nᵀ N dz [kg·m²] over `[θz1, θz2]`.
+    pub fn torsional_mass(&self) -> Mat2 {
+        self.bar_integrals(|x| self.polar_moment_at(x)).0 * self.material.density
+    }
+
+    /// Torsional stiffness G ∫ J_p N'ᵀ N' dz [N·m/rad] over `[θz1, θz2]`.
+    pub fn torsional_stiffness(&self) -> Mat2 {
+        self.bar_integrals(|x| self.polar_moment_at(x)).1 * self.material.shear_modulus
+    }
+
     /// Mass [kg] (of the frustum when tapered).
     pub fn mass_total(&self) -> f64 {
         self.material.density * self.area() * self.length
@@ -313,21 +383,8 @@ impl ShaftElement {
     /// with the section varying along the element (bending stiffness E I(z) and φ scaled by
     /// `scale`). Exact (to rounding) for linearly varying diameters.
     fn plane_quadrature(&self, scale: f64) -> (Mat4, Mat4, Mat4) {
-        // Gauss–Legendre nodes and weights on [−1, 1].
-        const T: [f64; 5] = [
-            -0.906_179_845_938_664,
-            -0.538_469_310_105_683,
-            0.0,
-            0.538_469_310_105_683,
-            0.906_179_845_938_664,
-        ];
-        const W: [f64; 5] = [
-            0.236_926_885_056_189_1,
-            0.478_628_670_499_366_5,
-            0.568_888_888_888_888_9,
-            0.478_628_670_499_366_5,
-            0.236_926_885_056_189_1,
-        ];
+        const T: [f64; 5] = GAUSS_T;
+        const W: [f64; 5] = GAUSS_W;
         let l = self.length;
         let p = self.phi() * scale;
         let m = &self.material;
@@ -465,6 +522,23 @@ impl ShaftElement {
     }
 }
 
+/// 5-point Gauss–Legendre nodes on [−1, 1].
+const GAUSS_T: [f64; 5] = [
+    -0.906_179_845_938_664,
+    -0.538_469_310_105_683,
+    0.0,
+    0.538_469_310_105_683,
+    0.906_179_845_938_664,
+];
+/// 5-point Gauss–Legendre weights.
+const GAUSS_W: [f64; 5] = [
+    0.236_926_885_056_189_1,
+    0.478_628_670_499_366_5,
+    0.568_888_888_888_888_9,
+    0.478_628_670_499_366_5,
+    0.236_926_885_056_189_1,
+];
+
 /// Cowper's shear coefficient for a hollow circular section with Poisson's ratio ν and
 /// diameter ratio m = d_i / d_o (Cowper 1966, Table 1).
 pub fn cowper(nu: f64, m: f64) -> f64 {
@@ -545,5 +619,26 @@ mod tests {
         );
         assert!((e.mass() - e.mass().transpose()).norm() < 1e-12);
         assert!((e.gyroscopic() + e.gyroscopic().transpose()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn bar_matrices_of_a_tapered_element_are_exact_integrals() {
+        // A cone with equal ends collapses to the closed forms; a real cone's axial mass sums to
+        // its frustum mass and its stiffness carries the mean area (1/L)∫A dz (closed form
+        // `area()`), E Ā / L, the exact value for linear shape functions.
+        let e = ShaftElement::new(0.3, 0.06, 0.02, steel());
+        let a = e.area();
+        let m = e.axial_mass();
+        assert!((m[(0, 0)] - 7810.0 * a * 0.3 / 3.0).abs() < 1e-12 * m[(0, 0)]);
+        assert!((m[(0, 1)] - 7810.0 * a * 0.3 / 6.0).abs() < 1e-12 * m[(0, 0)]);
+        let t = ShaftElement::tapered(0.3, 0.06, 0.02, 0.09, 0.03, steel());
+        let sum = t.axial_mass().sum();
+        assert!((sum - t.mass_total()).abs() < 1e-12 * sum);
+        let k = t.axial_stiffness()[(0, 0)];
+        assert!((k - 211e9 * t.area() / 0.3).abs() < 1e-12 * k);
+        // ∫ ρ J_p dz over the element: ρ·2·(mean I)·L.
+        let jsum = t.torsional_mass().sum();
+        let exact = 7810.0 * 2.0 * t.second_moment() * 0.3;
+        assert!((jsum - exact).abs() < 1e-12 * exact);
     }
 }

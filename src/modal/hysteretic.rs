@@ -52,7 +52,10 @@
 //! mode, so Ω_th = ω_n = √(k/m) when η_h > c_e/(m ω_n) = 2ζ_e, otherwise there is none.
 
 use super::modal::{mac, state_matrix_of, ModalError};
-use crate::fe::rotor::{Rotor, DOFS_PER_NODE};
+use crate::fe::rotor::{Dof, Rotor};
+
+/// Lateral DOFs per node `[x, y, θx, θy]`: the numbering of [`HystereticProblem::dofs`].
+const DOFS_PER_NODE: usize = 4;
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
 use faer::linalg::solvers::Solve;
@@ -134,7 +137,9 @@ pub struct HystereticMode {
 
 /// The matrices of the rotor at one speed: M q̈ + C q̇ + K q = 0 plus the unit hysteretic parts
 /// K_s (shaft bending stiffness, the C_i of η = 1) and K_c (the circulatory matrix of η = 1 per
-/// unit speed), on the DOFs `dofs` (global indices: 4·node + {x, y, θx, θy}).
+/// unit speed), on the DOFs `dofs` (lateral indices: 4·node + {x, y, θx, θy}). The analysis is
+/// of the lateral (whirling) modes: a rotor with axial and torsional DOFs contributes its
+/// lateral rows only, which those DOFs are not coupled to.
 #[derive(Clone, Debug)]
 pub struct HystereticProblem {
     /// Spin speed Ω [rad/s].
@@ -149,7 +154,8 @@ pub struct HystereticProblem {
     pub loss_stiffness: Mat<f64>,
     /// Circulatory K_c (per unit η and speed).
     pub loss_circulatory: Mat<f64>,
-    /// Global DOF index of each row.
+    /// Lateral DOF index 4·node + {0: x, 1: y, 2: θx, 3: θy} of each row (the global index
+    /// on a lateral rotor).
     pub dofs: Vec<usize>,
     /// The undamped problem's C and K (Ω G, and K(Ω) without the circulatory terms).
     pub undamped: (Mat<f64>, Mat<f64>),
@@ -171,21 +177,23 @@ impl HystereticProblem {
     /// The rotor's matrices at `speed` [rad/s]; the rotor's own viscous internal damping stays.
     pub fn from_rotor(rotor: &Rotor, speed: f64) -> Self {
         let (damping, stiffness) = rotor.matrices_at(speed);
-        let unit = Rotor::with_element_nodes(elements_with(rotor, |_| 1.0), vec![], vec![])
+        let unit = rotor
+            .rebuilt(elements_with(rotor, |_| 1.0), vec![], vec![])
             .expect("the rotor's own elements assemble");
         let (ks, k0) = unit.matrices_at(0.0);
         let (_, k1) = unit.matrices_at(1.0);
         let kc = &k1 - &k0;
-        let plain = Rotor::with_element_nodes(
-            elements_with(rotor, |_| 0.0),
-            rotor.disks().to_vec(),
-            rotor.bearings().to_vec(),
-        )
-        .expect("the rotor assembles");
+        let plain = rotor
+            .rebuilt(
+                elements_with(rotor, |_| 0.0),
+                rotor.disks().to_vec(),
+                rotor.bearings().to_vec(),
+            )
+            .expect("the rotor assembles");
         let (_, k_und) = plain.matrices_at(speed);
         let c_und = rotor.gyroscopic() * speed;
         let n = rotor.ndof();
-        HystereticProblem {
+        let mut problem = HystereticProblem {
             speed,
             mass: rotor.mass().clone(),
             damping,
@@ -194,7 +202,15 @@ impl HystereticProblem {
             loss_circulatory: kc,
             dofs: (0..n).collect(),
             undamped: (c_und, k_und),
+        };
+        if rotor.dofs_per_node() != DOFS_PER_NODE {
+            let lateral: Vec<usize> = (0..n)
+                .filter(|&i| !matches!(rotor.dof_of(i).1, Dof::Z | Dof::ThetaZ))
+                .collect();
+            problem.retain(&lateral);
+            problem.dofs = (0..lateral.len()).collect();
         }
+        problem
     }
 
     /// Keeps only the rows and columns at the positions `keep` (supports by deleted DOFs).

@@ -8,8 +8,15 @@
 //! nodes (Friswell et al. 2010, §3.6 and §5.7): with x = Re(X e^{iωt}), y = Re(Y e^{iωt}),
 //! x + i y = F e^{iωt} + B e^{−iωt}, |F| = |X + iY| / 2, |B| = |X − iY| / 2; a node whirls
 //! forward when |F| > |B|. The orbit's major semi-axis is |F| + |B|, its minor |F| − |B|.
+//!
+//! On a rotor with axial and torsional DOFs a mode whose kinetic energy φᴴ M φ is more than
+//! 99 % in the axial DOFs z (the twists θz) is `axial` (`torsional`), ROSS's whirl "None"; in
+//! whirl's linear model these DOFs are uncoupled from the lateral ones, so the fractions are
+//! 1 or 0 to rounding. Such a mode is normalised to a largest |z| (|θz|) of 1, real there. The
+//! rigid-body motions of a free rotor (λ = 0: the free twist, and the axial translation
+//! without axial bearings) are dropped, as ROSS drops |λ| < 0.1 rad/s.
 
-use crate::fe::rotor::{Rotor, DOFS_PER_NODE};
+use crate::fe::rotor::{Dof, DofSet, Rotor};
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
 use faer::linalg::solvers::Solve;
@@ -29,16 +36,27 @@ pub enum Whirl {
     Backward,
     /// Some nodes forward, some backward.
     Mixed,
+    /// No whirl: the energy is (almost) all in the axial DOFs z.
+    Axial,
+    /// No whirl: the energy is (almost) all in the twists θz.
+    Torsional,
 }
 
 impl Whirl {
-    /// `forward`, `backward` or `mixed`.
+    /// `forward`, `backward`, `mixed`, `axial` or `torsional`.
     pub fn label(&self) -> &'static str {
         match self {
             Whirl::Forward => "forward",
             Whirl::Backward => "backward",
             Whirl::Mixed => "mixed",
+            Whirl::Axial => "axial",
+            Whirl::Torsional => "torsional",
         }
+    }
+
+    /// Whether the mode whirls (lateral), rather than axial or torsional.
+    pub fn is_lateral(&self) -> bool {
+        !matches!(self, Whirl::Axial | Whirl::Torsional)
     }
 }
 
@@ -55,6 +73,12 @@ pub struct NodeOrbit {
     pub major: f64,
     /// Signed minor semi-axis |F| − |B| (positive: forward).
     pub minor: f64,
+    /// Re Z, Im Z of the axial displacement (rotors with axial DOFs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
+    /// Re Θz, Im Θz of the twist (rotors with torsional DOFs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_z: Option<[f64; 2]>,
 }
 
 /// One mode at one speed.
@@ -161,6 +185,29 @@ pub const DENSE_LIMIT: usize = 160;
 /// nearest zero by shift-invert Arnoldi, falling back to the dense solver if Arnoldi does not
 /// converge.
 pub fn modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalError> {
+    if rotor.dof_set() == DofSet::Lateral {
+        return lowest_modes(rotor, options);
+    }
+    // The free twist and axial translation (λ = 0) come out as rounding-level eigenvalues:
+    // ask for two more, drop those below 1e-6 of the rotor's frequency scale √(tr K / tr M).
+    let (m, k) = (rotor.mass(), rotor.stiffness());
+    let n = rotor.ndof();
+    let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
+    let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
+    let rigid = 1e-6 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt();
+    let more = ModalOptions {
+        modes: options.modes + 2,
+    };
+    let mut out: Vec<Mode> = lowest_modes(rotor, &more)?
+        .into_iter()
+        .filter(|m| m.natural_frequency > rigid)
+        .collect();
+    out.truncate(options.modes);
+    Ok(out)
+}
+
+/// [`modes`] without dropping rigid-body modes.
+fn lowest_modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalError> {
     let n = rotor.ndof();
     if 2 * n > DENSE_LIMIT {
         if let Some(pairs) = arnoldi_modes(rotor, options.modes) {
@@ -373,34 +420,50 @@ fn arnoldi_pass(
 fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
     let wn = lambda.norm();
     let nodes = rotor.nodes();
+    let at = |node: usize, d: Dof| rotor.dof(node, d);
     let fb = |s: &[C64], node: usize| {
-        let x = s[DOFS_PER_NODE * node];
-        let y = s[DOFS_PER_NODE * node + 1];
+        let x = s[at(node, Dof::X)];
+        let y = s[at(node, Dof::Y)];
         let iy = C64::new(-y.im, y.re);
         ((x + iy).norm() / 2.0, (x - iy).norm() / 2.0)
     };
-    // Normalise: the largest orbit has major semi-axis 1 and its x (or y) amplitude is real.
-    let (mut best, mut big) = (0, -1.0);
-    for k in 0..nodes {
-        let (f, b) = fb(&shape, k);
-        if f + b > big {
-            big = f + b;
-            best = k;
+    let kind = non_lateral_kind(rotor, &shape);
+    // Normalise: the largest orbit has major semi-axis 1 and its x (or y) amplitude is real;
+    // an axial or torsional mode: the largest |z| or |θz| is 1, real.
+    let (big, r) = if let Some(d) = kind {
+        let (mut r, mut big) = (C64::new(0.0, 0.0), -1.0);
+        for k in 0..nodes {
+            let v = shape[at(k, d)];
+            if v.norm() > big {
+                big = v.norm();
+                r = v;
+            }
         }
-    }
-    let (x, y) = (shape[DOFS_PER_NODE * best], shape[DOFS_PER_NODE * best + 1]);
-    let r = if x.norm() >= y.norm() { x } else { y };
+        (big, r)
+    } else {
+        let (mut best, mut big) = (0, -1.0);
+        for k in 0..nodes {
+            let (f, b) = fb(&shape, k);
+            if f + b > big {
+                big = f + b;
+                best = k;
+            }
+        }
+        let (x, y) = (shape[at(best, Dof::X)], shape[at(best, Dof::Y)]);
+        (big, if x.norm() >= y.norm() { x } else { y })
+    };
     if big > 0.0 && r.norm() > 0.0 {
         let phase = C64::new(r.re / r.norm(), -r.im / r.norm());
         for v in shape.iter_mut() {
             *v = *v * phase * (1.0 / big);
         }
     }
+    let full = rotor.dof_set() == DofSet::LateralAxialTorsional;
     let mut orbits = Vec::with_capacity(nodes);
     let (mut fwd, mut bwd) = (false, false);
     for k in 0..nodes {
         let (f, b) = fb(&shape, k);
-        let (x, y) = (shape[DOFS_PER_NODE * k], shape[DOFS_PER_NODE * k + 1]);
+        let (x, y) = (shape[at(k, Dof::X)], shape[at(k, Dof::Y)]);
         if f + b > 1e-3 {
             // Circular-ish orbits decide; a flat (line) orbit within 1e-6 counts as neither.
             if f > b * (1.0 + 1e-6) {
@@ -409,17 +472,27 @@ fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
                 bwd = true;
             }
         }
+        let part = |d: Dof| {
+            full.then(|| {
+                let v = shape[at(k, d)];
+                [v.re, v.im]
+            })
+        };
         orbits.push(NodeOrbit {
             position: rotor.positions()[k],
             x: [x.re, x.im],
             y: [y.re, y.im],
             major: f + b,
             minor: f - b,
+            z: part(Dof::Z),
+            theta_z: part(Dof::ThetaZ),
         });
     }
-    let whirl = match (fwd, bwd) {
-        (true, false) => Whirl::Forward,
-        (false, true) => Whirl::Backward,
+    let whirl = match (kind, fwd, bwd) {
+        (Some(Dof::Z), _, _) => Whirl::Axial,
+        (Some(_), _, _) => Whirl::Torsional,
+        (None, true, false) => Whirl::Forward,
+        (None, false, true) => Whirl::Backward,
         _ => Whirl::Mixed,
     };
     Mode {
@@ -431,6 +504,43 @@ fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
         whirl,
         orbits,
         shape,
+    }
+}
+
+/// `Some(Dof::Z)` or `Some(Dof::ThetaZ)` when more than 99 % of the shape's kinetic energy
+/// φᴴ M φ is in the axial displacements or the twists (M does not couple them to the lateral
+/// DOFs, so the energy splits by DOF set); `None` on a lateral rotor or for a lateral mode.
+fn non_lateral_kind(rotor: &Rotor, shape: &[C64]) -> Option<Dof> {
+    if rotor.dof_set() == DofSet::Lateral {
+        return None;
+    }
+    let m = rotor.mass();
+    let n = shape.len();
+    let mut energy = [0.0f64; 3];
+    for j in 0..n {
+        let set = |i: usize| match rotor.dof_of(i).1 {
+            Dof::Z => 1,
+            Dof::ThetaZ => 2,
+            _ => 0,
+        };
+        let sj = set(j);
+        for i in 0..n {
+            let mij = m[(i, j)];
+            if mij != 0.0 && set(i) == sj {
+                energy[sj] += mij * (shape[i].conj() * shape[j]).re;
+            }
+        }
+    }
+    let total: f64 = energy.iter().sum();
+    if total.is_nan() || total <= 0.0 {
+        return None;
+    }
+    if energy[1] > 0.99 * total {
+        Some(Dof::Z)
+    } else if energy[2] > 0.99 * total {
+        Some(Dof::ThetaZ)
+    } else {
+        None
     }
 }
 

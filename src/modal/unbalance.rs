@@ -12,7 +12,7 @@
 //! §3.7 and §5.10).
 
 use super::modal::SCHEMA_VERSION;
-use crate::fe::rotor::DOFS_PER_NODE;
+use crate::fe::rotor::Dof;
 use crate::fe::Rotor;
 use crate::linalg::C64;
 use crate::system::{SecondOrderSystem, Status};
@@ -77,9 +77,10 @@ pub struct UnbalanceResult {
 }
 
 /// The sparsity pattern: every node couples to itself, its shaft neighbours and the far end of
-/// its bearings between nodes (4 × 4 blocks).
+/// its bearings between nodes (blocks of the node size, 4 or 6).
 fn pattern(rotor: &Rotor) -> Vec<(usize, usize)> {
     let nodes = rotor.nodes();
+    let p = rotor.dofs_per_node();
     let mut pairs: Vec<(usize, usize)> = Vec::new();
     for a in 0..nodes {
         pairs.push((a, a));
@@ -88,19 +89,21 @@ fn pattern(rotor: &Rotor) -> Vec<(usize, usize)> {
             pairs.push((a + 1, a));
         }
     }
-    for b in rotor.bearings() {
-        if let Some(t) = b.to_node {
-            pairs.push((b.node, t));
-            pairs.push((t, b.node));
+    let links = rotor.bearings().iter().map(|b| (b.node, b.to_node));
+    let axial = rotor.axial_bearings().iter().map(|b| (b.node, b.to_node));
+    for (node, to) in links.chain(axial) {
+        if let Some(t) = to {
+            pairs.push((node, t));
+            pairs.push((t, node));
         }
     }
     pairs.sort_unstable();
     pairs.dedup();
     let mut out = Vec::with_capacity(16 * pairs.len());
     for (a, b) in pairs {
-        for i in 0..DOFS_PER_NODE {
-            for j in 0..DOFS_PER_NODE {
-                out.push((DOFS_PER_NODE * a + i, DOFS_PER_NODE * b + j));
+        for i in 0..p {
+            for j in 0..p {
+                out.push((p * a + i, p * b + j));
             }
         }
     }
@@ -108,13 +111,13 @@ fn pattern(rotor: &Rotor) -> Vec<(usize, usize)> {
 }
 
 /// The complex force amplitudes at speed Ω.
-fn force(n: usize, unbalances: &[Unbalance], speed: f64) -> Vec<C64> {
-    let mut f = vec![C64::new(0.0, 0.0); n];
+fn force(rotor: &Rotor, unbalances: &[Unbalance], speed: f64) -> Vec<C64> {
+    let mut f = vec![C64::new(0.0, 0.0); rotor.ndof()];
     for u in unbalances {
         let a = u.magnitude * speed * speed;
         let e = C64::new(u.phase.cos(), u.phase.sin()) * a;
-        f[DOFS_PER_NODE * u.node] += e;
-        f[DOFS_PER_NODE * u.node + 1] += C64::new(e.im, -e.re);
+        f[rotor.dof(u.node, Dof::X)] += e;
+        f[rotor.dof(u.node, Dof::Y)] += C64::new(e.im, -e.re);
     }
     f
 }
@@ -170,15 +173,15 @@ pub fn unbalance_response(
                 return result;
             }
         };
-        let f = force(n, unbalances, speed);
+        let f = force(rotor, unbalances, speed);
         for i in 0..n {
             rhs[(i, 0)] = f[i];
         }
         lu.solve_in_place_with_conj(Conj::No, rhs.as_mut());
         let mut responses = Vec::with_capacity(nodes.len());
         for &node in nodes {
-            let x = rhs[(DOFS_PER_NODE * node, 0)];
-            let y = rhs[(DOFS_PER_NODE * node + 1, 0)];
+            let x = rhs[(rotor.dof(node, Dof::X), 0)];
+            let y = rhs[(rotor.dof(node, Dof::Y), 0)];
             if !(x.re.is_finite() && x.im.is_finite() && y.re.is_finite() && y.im.is_finite()) {
                 result.status = Status::NonFinite { at: speed };
                 return result;

@@ -1,4 +1,5 @@
-//! Plots of rotordynamic results: mode shapes (orbit size along the shaft), Campbell diagrams
+//! Plots of rotordynamic results: mode shapes (orbit size along the shaft; for axial and
+//! torsional modes the axial displacement or the twist, signed), Campbell diagrams
 //! (forward/backward coloured, n × Ω lines, critical speeds marked), log decrement over speed
 //! with the threshold, and Bode plots of the unbalance response. Speeds are drawn in rev/min
 //! and frequencies in Hz (the data stay in rad/s).
@@ -16,6 +17,8 @@ const HZ: f64 = 1.0 / (2.0 * std::f64::consts::PI);
 const FORWARD: RGBColor = RGBColor(31, 90, 180);
 const BACKWARD: RGBColor = RGBColor(200, 50, 40);
 const MIXED: RGBColor = RGBColor(120, 120, 120);
+const AXIAL: RGBColor = RGBColor(40, 150, 60);
+const TORSIONAL: RGBColor = RGBColor(140, 70, 170);
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 90, 180),
     RGBColor(200, 50, 40),
@@ -32,6 +35,8 @@ fn whirl_colour(w: Whirl) -> RGBColor {
         Whirl::Forward => FORWARD,
         Whirl::Backward => BACKWARD,
         Whirl::Mixed => MIXED,
+        Whirl::Axial => AXIAL,
+        Whirl::Torsional => TORSIONAL,
     }
 }
 
@@ -136,10 +141,20 @@ impl Figure for ModalFigure<'_> {
             .map(|m| {
                 m.orbits
                     .iter()
-                    .filter_map(|o| style::finite(o.position, o.major))
+                    .filter_map(|o| {
+                        // Axial and torsional modes are normalised real at their largest
+                        // amplitude: the real part shows the shape with its nodes.
+                        let v = match m.whirl {
+                            Whirl::Axial => o.z.map_or(0.0, |z| z[0]),
+                            Whirl::Torsional => o.theta_z.map_or(0.0, |t| t[0]),
+                            _ => o.major,
+                        };
+                        style::finite(o.position, v)
+                    })
                     .collect()
             })
             .collect();
+        let non_lateral = r.points.iter().any(|m| !m.whirl.is_lateral());
         let mut data: Vec<(f64, f64)> = lines.iter().flatten().copied().collect();
         data.push((data.first().map_or(0.0, |p| p.0), 0.0));
         let (x, y) = ranges(&data);
@@ -150,7 +165,11 @@ impl Figure for ModalFigure<'_> {
                 r.speed
             ),
             x_desc: "axial position [m]".into(),
-            y_desc: "orbit major semi-axis [normalised]".into(),
+            y_desc: if non_lateral {
+                "orbit major semi-axis; axial z, twist θz (dotted) [normalised]".into()
+            } else {
+                "orbit major semi-axis [normalised]".into()
+            },
             x,
             y,
         };
@@ -171,6 +190,10 @@ impl Figure for ModalFigure<'_> {
             let anno = if m.whirl == Whirl::Backward {
                 chart
                     .draw_series(DashedLineSeries::new(line.clone(), 9, 6, style))
+                    .msg()?
+            } else if !m.whirl.is_lateral() {
+                chart
+                    .draw_series(DashedLineSeries::new(line.clone(), 2, 4, style))
                     .msg()?
             } else {
                 chart
@@ -230,7 +253,7 @@ impl Figure for CampbellFigure<'_> {
             return style::centre_note(&mut chart, &frame, "no modes");
         }
         let mut labels = Vec::new();
-        let mut shown = [false; 3];
+        let mut shown = [false; 5];
         for (w, seg) in &segments {
             let c = whirl_colour(*w);
             let anno = chart

@@ -15,11 +15,15 @@ use std::path::Path;
 pub struct RossSpec {
     /// The ROSS rotor file (TOML), relative to the study file's folder.
     pub file: String,
+    /// DOFs per node: `"lateral"` (default) or `"lateral_axial_torsional"` (ROSS's 6 DOF
+    /// per node; the bearings' `kzz`, `czz` are kept).
+    pub dofs: Option<String>,
 }
 
 /// Reads and converts the ROSS file; `dir` is the study file's folder (`None`: the current
 /// directory).
 pub fn build(src: &Source<'_>, spec: &RossSpec, dir: Option<&Path>) -> Result<Rotor, StudyError> {
+    let dofs = super::rotor::dof_set(src, &spec.dofs, &path!["model", "dofs"])?;
     let path = match dir {
         Some(d) => d.join(&spec.file),
         None => Path::new(&spec.file).to_path_buf(),
@@ -34,7 +38,7 @@ pub fn build(src: &Source<'_>, spec: &RossSpec, dir: Option<&Path>) -> Result<Ro
             ),
         )
     })?;
-    crate::fe::ross::load(&path.display().to_string(), &text).map_err(|e| StudyError {
+    crate::fe::ross::load_with(&path.display().to_string(), &text, dofs).map_err(|e| StudyError {
         file: e.file,
         line: e.line,
         col: e.col,

@@ -5,7 +5,10 @@
 
 use super::error::{Seg, Source, StudyError};
 use super::resolve::finite;
-use crate::fe::{Bearing, Coefficient, Disk, Material, Rotor, ShaftEffects, ShaftElement};
+use crate::fe::rotor::DofSet;
+use crate::fe::{
+    AxialBearing, Bearing, Coefficient, Disk, Material, Rotor, ShaftEffects, ShaftElement,
+};
 use crate::path;
 use serde::Deserialize;
 
@@ -23,6 +26,31 @@ pub struct RotorSpec {
     /// Bearings and seals.
     #[serde(default)]
     pub bearings: Vec<BearingSpec>,
+    /// DOFs per node: `"lateral"` (default: x, y, θx, θy) or `"lateral_axial_torsional"`
+    /// (also z and θz).
+    pub dofs: Option<String>,
+}
+
+/// The accepted values of `dofs`.
+const DOF_SETS: [DofSet; 2] = [DofSet::Lateral, DofSet::LateralAxialTorsional];
+
+/// The DOF set named by `dofs` at `at` (default lateral).
+pub fn dof_set(src: &Source<'_>, dofs: &Option<String>, at: &[Seg]) -> Result<DofSet, StudyError> {
+    let Some(name) = dofs else {
+        return Ok(DofSet::Lateral);
+    };
+    DOF_SETS
+        .into_iter()
+        .find(|d| d.label() == name)
+        .ok_or_else(|| {
+            src.at(
+                at,
+                format!(
+                    "unknown dofs `{name}`; expected one of \"lateral\", \
+                     \"lateral_axial_torsional\""
+                ),
+            )
+        })
 }
 
 /// `material = { density, youngs_modulus, shear_modulus }`.
@@ -153,6 +181,10 @@ pub struct BearingSpec {
     pub cyx: Option<CoefficientSpec>,
     /// [N·s/m]
     pub cyy: Option<CoefficientSpec>,
+    /// Axial stiffness [N/m] (`dofs = "lateral_axial_torsional"` only).
+    pub kzz: Option<CoefficientSpec>,
+    /// Axial damping [N·s/m] (`dofs = "lateral_axial_torsional"` only).
+    pub czz: Option<CoefficientSpec>,
 }
 
 fn six() -> usize {
@@ -329,6 +361,7 @@ fn inner_below_outer(
 
 /// Validates a rotor spec and assembles the rotor.
 pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyError> {
+    let dofs = dof_set(src, &spec.dofs, &path!["model", "dofs"])?;
     let m = &spec.material;
     positive(
         src,
@@ -404,6 +437,12 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         };
         if s.inner_diameter_right.is_some() || s.outer_diameter_right.is_some() {
             inner_below_outer(src, inner_right, outer_right, &inner_right_at)?;
+        }
+        if dofs != DofSet::Lateral && s.principal_second_moments.is_some() {
+            return Err(src.at(
+                &at("principal_second_moments"),
+                "an asymmetric shaft is lateral only; expected dofs = \"lateral\" (the default)",
+            ));
         }
         let tapered = outer_right != s.outer_diameter || inner_right != s.inner_diameter;
         if tapered && s.principal_second_moments.is_some() {
@@ -520,13 +559,22 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         });
     }
     let mut bearings = Vec::new();
+    let mut axial = Vec::new();
     for (i, b) in spec.bearings.iter().enumerate() {
-        bearings.push(bearing(src, i, b, last)?);
+        let (lateral, z) = bearing(src, i, b, last, dofs)?;
+        bearings.push(lateral);
+        axial.extend(z);
     }
     let rotating = crate::fe::AsymmetricRotor::new(rotating, disks.clone(), bearings.clone())
         .map_err(|e| e.to_string());
-    let rotor = Rotor::new(elements, disks, bearings)
-        .map_err(|e| src.at(&path!["model"], e.to_string()))?;
+    let rotor = Rotor::with_dofs(
+        elements.into_iter().enumerate().collect(),
+        disks,
+        bearings,
+        axial,
+        dofs,
+    )
+    .map_err(|e| src.at(&path!["model"], e.to_string()))?;
     Ok(RotorModel {
         rotor,
         rotating,
@@ -542,7 +590,8 @@ fn bearing(
     i: usize,
     b: &BearingSpec,
     last: usize,
-) -> Result<Bearing, StudyError> {
+    dofs: DofSet,
+) -> Result<(Bearing, Option<AxialBearing>), StudyError> {
     let at = |k: &str| path!["model", "bearings", i, k];
     node_exists(src, b.node, last, &at("node"))?;
     if let Some(t) = b.to_node {
@@ -588,7 +637,26 @@ fn bearing(
             }
         }
     };
-    Ok(Bearing {
+    for (key, c) in [("kzz", &b.kzz), ("czz", &b.czz)] {
+        if c.is_some() && dofs == DofSet::Lateral {
+            return Err(src.at(
+                &at(key),
+                format!("`{key}` acts on the axial DOF; expected dofs = \"lateral_axial_torsional\" in [model]"),
+            ));
+        }
+    }
+    let axial = if b.kzz.is_some() || b.czz.is_some() {
+        Some(AxialBearing {
+            node: b.node,
+            to_node: b.to_node,
+            speeds: b.speed.clone(),
+            stiffness: coef("kzz", &b.kzz)?,
+            damping: coef("czz", &b.czz)?,
+        })
+    } else {
+        None
+    };
+    let lateral = Bearing {
         node: b.node,
         to_node: b.to_node,
         speeds: b.speed.clone(),
@@ -604,7 +672,8 @@ fn bearing(
             coef("cyx", &b.cyx)?,
             coef("cyy", &b.cyy)?,
         ],
-    })
+    };
+    Ok((lateral, axial))
 }
 
 fn speed_range(src: &Source<'_>, i: usize, r: &[f64; 2]) -> Result<(), StudyError> {
@@ -655,7 +724,7 @@ pub fn validate(
              expected `kind = \"stability_map\"`",
         ));
     }
-    let max_modes = rotor.nodes() * crate::fe::rotor::DOFS_PER_NODE;
+    let max_modes = rotor.nodes() * rotor.dofs_per_node();
     match a {
         RotorAnalysis::Modal(m) => {
             finite(src, m.speed, &path!["analysis", i, "speed"])?;

@@ -2,9 +2,9 @@
 //! element table and key whirl cannot represent.
 
 use super::RossRotor;
-use crate::fe::bearing::{Bearing, Coefficient};
+use crate::fe::bearing::{AxialBearing, Bearing, Coefficient};
 use crate::fe::disk::Disk;
-use crate::fe::rotor::{Rotor, RotorError};
+use crate::fe::rotor::{DofSet, Rotor, RotorError};
 use crate::fe::shaft::{Material, ShaftEffects, ShaftElement};
 
 /// Why a parsed ROSS rotor cannot become a whirl [`Rotor`]: the element's TOML table, the key
@@ -44,7 +44,19 @@ fn differs(a: f64, b: f64) -> bool {
 /// (`default_damping_ratio`, `alpha`, `beta`), non-zero bearing mass coefficients
 /// (`mxx … myy`), an `interpolation` other than "pchip", anisotropic point masses (`mx ≠ my`),
 /// and disks or bearings on nodes the shaft does not have.
+///
+/// The rotor is lateral ([`DofSet::Lateral`]; the bearings' `kzz`, `czz`, `mzz` are read and
+/// ignored); [`to_rotor_with`] builds it with other DOFs.
 pub fn to_rotor(r: &RossRotor) -> Result<Rotor, ConversionError> {
+    to_rotor_with(r, DofSet::Lateral)
+}
+
+/// [`to_rotor`] with the DOF set `dofs`. With [`DofSet::LateralAxialTorsional`] (ROSS's own
+/// 6 DOF per node) each bearing or seal with a non-zero `kzz` or `czz` adds an
+/// [`AxialBearing`] with those tables (PCHIP as the lateral ones); a non-zero `mzz` and
+/// point masses are rejected (ROSS's `PointMass` has its own axial mass `mz`, 0 unless given,
+/// which the file does not keep apart from `mx`).
+pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionError> {
     let fail = |table: &str, key: &str, message: String| ConversionError {
         table: table.to_string(),
         key: (!key.is_empty()).then(|| key.to_string()),
@@ -153,9 +165,33 @@ pub fn to_rotor(r: &RossRotor) -> Result<Rotor, ConversionError> {
         }
         disks.push(Disk::point_mass(pm.n, pm.mx));
     }
+    let full = dofs == DofSet::LateralAxialTorsional;
+    if full {
+        if let Some(pm) = r.point_masses.first() {
+            return Err(fail(
+                &pm.table,
+                "",
+                "a ROSS point mass with axial DOFs: its axial mass `mz` is not in the file                  (expected dofs = \"lateral\")"
+                    .into(),
+            ));
+        }
+    }
     let mut bearings = Vec::with_capacity(r.bearings.len());
+    let mut axial = Vec::new();
     for b in &r.bearings {
         let t = b.table.as_str();
+        if full {
+            if let Some(x) = b.mzz.iter().find(|x| **x != 0.0) {
+                return Err(fail(
+                    t,
+                    "mzz",
+                    format!(
+                        "bearing mass coefficient mzz = {x} [kg]: whirl's bearings have \
+                         stiffness and damping only (expected zeros)"
+                    ),
+                ));
+            }
+        }
         for (key, v) in [
             ("mxx", &b.mxx),
             ("mxy", &b.mxy),
@@ -200,8 +236,21 @@ pub fn to_rotor(r: &RossRotor) -> Result<Rotor, ConversionError> {
             stiffness: [coef(&b.kxx), coef(&b.kxy), coef(&b.kyx), coef(&b.kyy)],
             damping: [coef(&b.cxx), coef(&b.cxy), coef(&b.cyx), coef(&b.cyy)],
         });
+        if full && b.kzz.iter().chain(&b.czz).any(|x| *x != 0.0) {
+            axial.push(AxialBearing {
+                node: b.n,
+                to_node: b.n_link,
+                speeds: bearings
+                    .last()
+                    .map(|l| l.speeds.clone())
+                    .unwrap_or_default(),
+                stiffness: coef(&b.kzz),
+                damping: coef(&b.czz),
+            });
+        }
     }
-    Rotor::with_element_nodes(elements, disks, bearings).map_err(|e| match e {
+    let bearing_count = bearings.len();
+    Rotor::with_dofs(elements, disks, bearings, axial, dofs).map_err(|e| match e {
         RotorError::UnknownNode {
             what,
             index,
@@ -216,7 +265,8 @@ pub fn to_rotor(r: &RossRotor) -> Result<Rotor, ConversionError> {
                     (r.point_masses[index - r.disks.len()].table.clone(), "n")
                 }
             } else {
-                let b = &r.bearings[index];
+                // Axial bearings are numbered after the lateral ones; they share its nodes.
+                let b = &r.bearings[index.min(bearing_count.saturating_sub(1))];
                 let key = if b.n > last { "n" } else { "n_link" };
                 (b.table.clone(), key)
             };

@@ -45,7 +45,7 @@ use toml_edit::{Document, Item, TableLike, Value};
 
 mod convert;
 
-pub use convert::{to_rotor, ConversionError};
+pub use convert::{to_rotor, to_rotor_with, ConversionError};
 
 /// ROSS major versions whose file layout this reader knows.
 pub const SUPPORTED_MAJOR_VERSIONS: [u64; 2] = [2, 3];
@@ -255,6 +255,12 @@ pub struct RossBearing {
     pub myx: Vec<f64>,
     /// Mass myy [kg] (zeros when absent).
     pub myy: Vec<f64>,
+    /// Axial stiffness kzz [N/m] (zeros when absent).
+    pub kzz: Vec<f64>,
+    /// Axial damping czz [N s/m] (zeros when absent).
+    pub czz: Vec<f64>,
+    /// Axial mass mzz [kg] (zeros when absent).
+    pub mzz: Vec<f64>,
 }
 
 /// A point mass at node `n`.
@@ -809,10 +815,8 @@ impl<'a> Tab<'a> {
             }
         };
         let [kxx, kxy, kyx, kyy, cxx, cxy, cyx, cyy] = REQUIRED.map(|k| coef(k, true));
-        // Axial terms (kzz, czz, mzz) are checked for length but not kept: whirl is lateral.
-        for k in ["kzz", "czz", "mzz"] {
-            coef(k, false)?;
-        }
+        // Axial terms: used by rotors with axial DOFs only.
+        let [kzz, czz, mzz] = ["kzz", "czz", "mzz"].map(|k| coef(k, false));
         let [mxx, mxy, myx, myy] = ["mxx", "mxy", "myx", "myy"].map(|k| coef(k, false));
         let tag = self.tag(tag)?;
         Ok(RossBearing {
@@ -838,6 +842,9 @@ impl<'a> Tab<'a> {
             mxy: mxy?,
             myx: myx?,
             myy: myy?,
+            kzz: kzz?,
+            czz: czz?,
+            mzz: mzz?,
         })
     }
 }
@@ -865,8 +872,18 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 /// Reads a ROSS file into a whirl [`Rotor`]: [`parse`], then [`to_rotor`], with every error
 /// at the file:line:col of the offending table or key.
 pub fn load(file_name: &str, text: &str) -> Result<Rotor, RossError> {
+    load_with(file_name, text, crate::fe::rotor::DofSet::Lateral)
+}
+
+/// [`load`] with the DOF set `dofs` (with axial DOFs the bearings' `kzz`, `czz` are kept;
+/// see [`to_rotor_with`]).
+pub fn load_with(
+    file_name: &str,
+    text: &str,
+    dofs: crate::fe::rotor::DofSet,
+) -> Result<Rotor, RossError> {
     let parsed = parse(file_name, text)?;
-    to_rotor(&parsed).map_err(|e| {
+    to_rotor_with(&parsed, dofs).map_err(|e| {
         let p = Parser {
             file: file_name,
             text,
