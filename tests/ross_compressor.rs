@@ -15,8 +15,10 @@
 //!
 //! The numbers are copied below at full precision from the JSON.
 //!
-//! ROSS models 6 DOF per node; its lists include the axial and torsional modes (3341.04 and
-//! 5596.35 rad/s, whirl "None"), which a lateral model does not have: they are skipped.
+//! ROSS models 6 DOF per node; its lists include torsional modes (3341.04 and 5596.35 rad/s)
+//! and an axial one (7830.45 rad/s), whirl "None", which a lateral model does not have: they
+//! are skipped for the lateral rotor, and compared with whirl's own axial and torsional DOFs
+//! (`dofs = "lateral_axial_torsional"`) in `axial_and_torsional_modes_match_ross`.
 //!
 //! # Tolerances
 //!
@@ -31,24 +33,29 @@
 //! 1e-7 relative (they are differences of nearly equal quantities for the lightly damped
 //! modes) and response amplitudes to 1e-7.
 
-use whirl::fe::ross::load;
-use whirl::fe::Rotor;
-use whirl::modal::{modal, unbalance_response, ModalOptions, Unbalance};
+use whirl::fe::ross::{load, load_with};
+use whirl::fe::{DofSet, Rotor};
+use whirl::modal::{modal, unbalance_response, ModalOptions, Unbalance, Whirl};
+use whirl::system::SecondOrderSystem;
 
 fn compressor() -> Rotor {
+    compressor_with(DofSet::Lateral)
+}
+
+fn compressor_with(dofs: DofSet) -> Rotor {
     let path = format!(
         "{}/tests/data/ross/compressor_example.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     let text = std::fs::read_to_string(&path).unwrap();
-    load(&path, &text).unwrap_or_else(|e| panic!("{e}"))
+    load_with(&path, &text, dofs).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// ROSS's axial (3341.04 rad/s) and torsional (5596.35 rad/s) modes.
+/// ROSS's torsional modes (3341.04 and 5596.35 rad/s) in its first twelve.
 fn axial_or_torsional(wd: f64) -> bool {
     (wd - 3341.0413).abs() < 0.01 || (wd - 5596.346).abs() < 0.01
 }
@@ -67,7 +74,7 @@ const MODAL: [(f64, [(f64, f64, f64); 12]); 3] = [
             (1997.359967586519, 1310.0612772864856, 7.23112339194483),  // Forward
             (2217.5238100043084, 2201.9986447661777, 0.7474267018933497), // Backward
             (2301.7745676399413, 2288.9683879330028, 0.665566351724836), // Forward
-            (3341.0412696812105, 3341.0412696812105, 0.0),              // None (axial)
+            (3341.0412696812105, 3341.0412696812105, 0.0),              // None (torsion)
             (3715.5210520397773, 3660.329438865932, 1.0952223306711666), // Backward
             (3850.2174645546106, 3802.104594549406, 1.0027278105091364), // Forward
             (5596.346012010111, 5596.346012010111, 0.0),                // None (torsion)
@@ -115,8 +122,22 @@ fn modal_matches_ross() {
     let mut rotor = compressor();
     assert_eq!(rotor.nodes(), 56);
     assert!(rel(rotor.total_mass(), 246.87036435603625) < 1e-12);
+    lateral_modes_match_ross(&mut rotor);
+}
+
+fn lateral_modes_match_ross(rotor: &mut Rotor) {
     for (speed, modes) in MODAL {
-        let ours = modal(&mut rotor, speed, &ModalOptions { modes: 16 }).points;
+        // 16 lateral modes cover ROSS's first 12; with axial and torsional DOFs ask for more.
+        let count = if rotor.dof_set() == DofSet::Lateral {
+            16
+        } else {
+            24
+        };
+        let ours: Vec<_> = modal(rotor, speed, &ModalOptions { modes: count })
+            .points
+            .into_iter()
+            .filter(|m| m.whirl.is_lateral())
+            .collect();
         for &(wn, wd, ld) in modes.iter().filter(|m| !axial_or_torsional(m.1)) {
             let m = ours
                 .iter()
@@ -145,6 +166,72 @@ fn modal_matches_ross() {
             );
         }
     }
+}
+
+/// ROSS 3.0.0's torsional and axial natural frequencies [rad/s] of the compressor: the
+/// symmetric eigenvalues (`scipy.linalg.eigh`) of its own `rotor.M(0)` and `rotor.K(speed)`
+/// restricted to the θ (torsion) and z (axial) DOFs, at 0 and 628.3 rad/s (identical: ROSS
+/// couples these DOFs to nothing, and they carry no damping or speed-dependent terms), by
+/// `/work/refs/ross_axial_torsional.py` (output `ross_axial_torsional.json`). These are what
+/// ROSS's `run_modal` approximates with ARPACK: its "None"-whirl values scatter between runs
+/// and speeds by up to 1.5e-8 (3341.041262–3341.041270, 5596.345954–5596.346036,
+/// 7830.449673–7830.449711 in `ross_reference.md`).
+const ROSS_TORSIONAL: [f64; 3] = [3341.041265772223, 5596.346009649982, 8719.122230096851];
+const ROSS_AXIAL: [f64; 2] = [7830.449684296188, 13840.38496004411];
+
+/// With `dofs = "lateral_axial_torsional"` (ROSS's own 6 DOF per node) the imported compressor
+/// has ROSS's torsional and axial modes, labelled so, at every speed: to 1e-8 relative of the
+/// exact eigenvalues of ROSS's matrices (whirl's Arnoldi stops at Ritz residuals 1e-10 |λ|;
+/// observed ≤ 1.2e-10), and to 3e-8 of ROSS's own `run_modal` values (its ARPACK scatter,
+/// 1.5e-8, plus ours). The free twist and axial translation (no torsional support, kzz = 0)
+/// are dropped, as ROSS drops |λ| < 0.1 rad/s. The lateral modes still match ROSS as in
+/// `modal_matches_ross`.
+#[test]
+fn axial_and_torsional_modes_match_ross() {
+    let mut rotor = compressor_with(DofSet::LateralAxialTorsional);
+    assert_eq!(rotor.ndof(), 336);
+    assert!(rel(rotor.total_mass(), 246.87036435603625) < 1e-12);
+    for speed in [0.0, 628.3185307179587, 1000.0] {
+        let ours = modal(&mut rotor, speed, &ModalOptions { modes: 24 }).points;
+        assert!(ours.iter().all(|m| m.natural_frequency > 1.0));
+        for (whirl, reference) in [
+            (Whirl::Torsional, &ROSS_TORSIONAL[..]),
+            (Whirl::Axial, &ROSS_AXIAL[..1]),
+        ] {
+            let found: Vec<f64> = ours
+                .iter()
+                .filter(|m| m.whirl == whirl)
+                .map(|m| m.natural_frequency)
+                .collect();
+            assert!(
+                found.len() >= reference.len(),
+                "{speed}: {whirl:?} {found:?}"
+            );
+            for (w, r) in found.iter().zip(reference) {
+                eprintln!(
+                    "{speed:8.3} {whirl:?}: whirl {w:.9}, ROSS eigh {r:.9}, rel {:.1e}",
+                    rel(*w, *r)
+                );
+                assert!(rel(*w, *r) < 1e-8, "{speed}: {whirl:?} {w} vs {r}");
+            }
+        }
+        let modes = MODAL.iter().find(|m| m.0 == speed).unwrap().1;
+        for &(wn, _, _) in modes.iter().filter(|m| axial_or_torsional(m.1)) {
+            let m = ours
+                .iter()
+                .min_by(|a, b| {
+                    rel(a.natural_frequency, wn).total_cmp(&rel(b.natural_frequency, wn))
+                })
+                .unwrap();
+            assert_eq!(m.whirl, Whirl::Torsional);
+            assert!(
+                rel(m.natural_frequency, wn) < 3e-8,
+                "{} vs {wn}",
+                m.natural_frequency
+            );
+        }
+    }
+    lateral_modes_match_ross(&mut rotor);
 }
 
 /// ROSS 3.0.0 `run_campbell(linspace(0, 1000, 31), frequencies=8)`.wd at every fifth speed

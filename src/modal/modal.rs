@@ -188,15 +188,17 @@ pub fn modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalEr
     if rotor.dof_set() == DofSet::Lateral {
         return lowest_modes(rotor, options);
     }
-    // The free twist and axial translation (λ = 0) come out as rounding-level eigenvalues:
-    // ask for two more, drop those below 1e-6 of the rotor's frequency scale √(tr K / tr M).
+    // Rigid-body motions (λ = 0: the free twist, the axial translation without axial
+    // bearings, lateral ones without bearings) come out as rounding-level eigenvalues: ask for
+    // six more (a free body has at most six), drop those below 1e-6 of the rotor's frequency
+    // scale √(tr K / tr M).
     let (m, k) = (rotor.mass(), rotor.stiffness());
     let n = rotor.ndof();
     let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
     let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
     let rigid = 1e-6 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt();
     let more = ModalOptions {
-        modes: options.modes + 2,
+        modes: options.modes + 6,
     };
     let mut out: Vec<Mode> = lowest_modes(rotor, &more)?
         .into_iter()
