@@ -23,6 +23,7 @@ mod support;
 use nalgebra::DMatrix;
 use whirl::fe::{AxialBearing, Bearing, Disk, Dof, DofSet, Material, Rotor, ShaftElement};
 use whirl::modal::hysteretic::{hysteretic_modes, HystereticOptions};
+use whirl::modal::stability::threshold;
 use whirl::modal::{
     campbell, modal, unbalance_response, CampbellOptions, ModalOptions, Unbalance, Whirl,
 };
@@ -517,4 +518,35 @@ fn rotor_study_with_axial_and_torsional_dofs_runs_and_replots() {
     for name in ["modal", "campbell"] {
         support::assert_replots(&out.join(format!("{name}.json")));
     }
+}
+
+/// The internal-damping threshold speed (Zorzi & Nelson 1977) of a rotor free axially and in
+/// torsion is the lateral rotor's, to 1e-7: near the threshold the sign of max Re λ is decided
+/// at the dense eigensolver's rounding (~1e-12 of the largest |λ|, which differs with the
+/// matrix size), moving the root by that over d(Re λ)/dΩ — observed 7e-9. The free twist and axial translation, a defective λ = 0 that rounding splits into ±1e-8
+/// of the spectrum, must not read as an instability at every speed.
+#[test]
+fn the_free_twist_is_no_instability() {
+    let n = 16;
+    let mut el = ShaftElement::new(0.05, 0.04, 0.0, STEEL);
+    el.internal_damping = 2e-4;
+    let disks = vec![Disk::new(8, 20.0, 0.2, 0.1)];
+    let b = |node| Bearing::constant(node, [2e7, 0.0, 0.0, 1.5e7], [200.0, 0.0, 0.0, 200.0]);
+    let elements: Vec<_> = vec![el; n].into_iter().enumerate().collect();
+    let mut lateral =
+        Rotor::with_element_nodes(elements.clone(), disks.clone(), vec![b(0), b(n)]).unwrap();
+    let mut full = Rotor::with_dofs(
+        elements,
+        disks,
+        vec![b(0), b(n)],
+        vec![],
+        DofSet::LateralAxialTorsional,
+    )
+    .unwrap();
+    let speeds: Vec<f64> = (1..=30).map(|k| 100.0 * k as f64).collect();
+    let a = threshold(&mut lateral, &speeds).expect("internal damping destabilises");
+    let b = threshold(&mut full, &speeds).expect("the same threshold");
+    eprintln!("threshold: lateral {a:.9} rad/s, with axial and torsional DOFs {b:.9}");
+    assert!(rel(b, a) < 1e-7, "{b} vs {a}");
+    assert!(a > speeds[0]);
 }

@@ -169,10 +169,18 @@ pub fn state_matrix_of(
     }))
 }
 
-/// Every eigenvalue of the state matrix at the rotor's current speed (for stability).
+/// Every eigenvalue of the state matrix at the rotor's current speed (for stability). On a
+/// rotor with axial and torsional DOFs the rigid-body cluster is left out: a free twist or
+/// axial translation is a defective λ = 0 that rounding splits into ±√ε ‖A‖ (about 1e-8 of
+/// the largest |λ|, either sign), so eigenvalues below 1e-6 of the largest |λ| are dropped.
 pub fn eigenvalues(rotor: &Rotor) -> Result<Vec<C64>, ModalError> {
     let a = state_matrix(rotor)?;
-    crate::linalg::eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)
+    let mut ev = crate::linalg::eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
+    if rotor.dof_set() != DofSet::Lateral {
+        let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+        ev.retain(|z| z.norm() > 1e-6 * scale);
+    }
+    Ok(ev)
 }
 
 /// State dimension up to which the full dense eigendecomposition is used; above it the
