@@ -660,3 +660,50 @@ fn tapered_ross_elements_import_as_tapered_elements() {
     assert!(want > 0.0);
     assert!(rel(got, want) < 1e-9, "{got} vs {want}");
 }
+
+/// The compressor's sparse matrices (`Rotor::sparse_matrices_at`) equal its dense ones, with
+/// lateral and with 6-DOF nodes, at a table speed and off the tables: M exactly, C(Ω) and
+/// K(Ω) to 1e-15 of each column's largest entry (Ω Σ G_e against Σ Ω G_e, one rounding). K
+/// keeps 2.7 % (224 DOFs) and 1.5 % (336 DOFs) of the dense entries (checked below 3 %).
+#[test]
+fn sparse_matrices_of_the_compressor_equal_the_dense_ones() {
+    for dofs in [DofSet::Lateral, DofSet::LateralAxialTorsional] {
+        let r = compressor_with(dofs);
+        for speed in [628.3185307179587, 1000.0] {
+            let s = r.sparse_matrices_at(speed);
+            let (c, k) = r.matrices_at(speed);
+            for (sp, de, exact) in [
+                (&s.mass, r.mass(), true),
+                (&s.damping, &c, false),
+                (&s.stiffness, &k, false),
+            ] {
+                let sd = sp.to_dense();
+                let n = de.nrows();
+                for j in 0..n {
+                    let scale = (0..n).fold(0.0f64, |m, i| m.max(de[(i, j)].abs()));
+                    for i in 0..n {
+                        let (a, b) = (sd[(i, j)], de[(i, j)]);
+                        assert!(
+                            if exact {
+                                a == b
+                            } else {
+                                (a - b).abs() <= 1e-15 * scale
+                            },
+                            "{dofs:?} ({i}, {j}) at {speed}: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+            let n = r.ndof();
+            let fill = s.stiffness.compute_nnz() as f64 / (n * n) as f64;
+            eprintln!(
+                "{dofs:?}: n = {n}, nnz M {} C {} K {} ({:.2} % of dense)",
+                s.mass.compute_nnz(),
+                s.damping.compute_nnz(),
+                s.stiffness.compute_nnz(),
+                100.0 * fill
+            );
+            assert!(fill < 0.03);
+        }
+    }
+}

@@ -814,3 +814,114 @@ fn study_conical_section_is_split_into_tapered_elements() {
         "{got} vs {frustum}"
     );
 }
+
+/// `Rotor::sparse_matrices_at` assembles by the same loops as the dense matrices: on a rotor
+/// with every kind of part (tapered and concentric elements, internal damping, disks, a point
+/// mass, speed tables, a bearing between nodes, axial bearings, lateral and 6-DOF nodes), M and
+/// the speed-0 C and K equal the dense ones exactly (the same additions in the same order), and
+/// C(Ω), K(Ω) to 1e-15 of each column's largest entry (Ω Σ G_e against Σ Ω G_e: one rounding).
+/// The pattern is the same at every speed.
+#[test]
+fn sparse_matrices_equal_the_dense_ones() {
+    use whirl::fe::{AxialBearing, Coefficient, DofSet};
+    let mut damped = ShaftElement::new(0.1, 0.05, 0.01, STEEL);
+    damped.internal_damping = 3e-4;
+    damped.axial_force = -2e4;
+    let elements = vec![
+        (0, ShaftElement::tapered(0.08, 0.06, 0.0, 0.05, 0.0, STEEL)),
+        (1, damped.clone()),
+        (1, ShaftElement::new(0.1, 0.08, 0.05, STEEL)),
+        (2, damped.clone()),
+        (3, ShaftElement::new(0.12, 0.05, 0.0, STEEL)),
+        (4, damped),
+    ];
+    let disks = vec![
+        Disk::from_geometry(2, &STEEL, 0.04, 0.3, 0.05),
+        Disk::point_mass(4, 3.0),
+    ];
+    let table = Bearing {
+        node: 0,
+        to_node: None,
+        speeds: vec![100.0, 400.0, 900.0],
+        stiffness: [
+            Coefficient::Pchip(vec![1e7, 1.4e7, 2e7]),
+            Coefficient::Table(vec![0.0, 1e5, 3e5]),
+            Coefficient::Constant(-2e5),
+            Coefficient::Pchip(vec![1.2e7, 1.3e7, 1.9e7]),
+        ],
+        damping: [
+            Coefficient::Constant(1e3),
+            Coefficient::Constant(0.0),
+            Coefficient::Constant(0.0),
+            Coefficient::Table(vec![900.0, 1100.0, 1400.0]),
+        ],
+    };
+    let link = Bearing {
+        to_node: Some(3),
+        ..Bearing::constant(5, [5e6, 0.0, 0.0, 5e6], [50.0, 0.0, 0.0, 50.0])
+    };
+    for dofs in [DofSet::Lateral, DofSet::LateralAxialTorsional] {
+        let axial = if dofs == DofSet::Lateral {
+            vec![]
+        } else {
+            vec![
+                AxialBearing::constant(0, 3e8, 2e3),
+                AxialBearing {
+                    to_node: Some(2),
+                    ..AxialBearing::constant(5, 1e7, 0.0)
+                },
+            ]
+        };
+        let r = Rotor::with_dofs(
+            elements.clone(),
+            disks.clone(),
+            vec![table.clone(), link.clone()],
+            axial,
+            dofs,
+        )
+        .unwrap();
+        let pattern = |m: &faer::sparse::SparseColMat<usize, f64>| {
+            (
+                m.symbolic().col_ptr().to_vec(),
+                m.symbolic().row_idx().to_vec(),
+            )
+        };
+        let base = r.sparse_matrices_at(0.0);
+        for speed in [0.0, 250.0, 628.3185307179587, 1500.0] {
+            let s = r.sparse_matrices_at(speed);
+            let (c, k) = r.matrices_at(speed);
+            for (name, sp, de, exact) in [
+                ("M", &s.mass, r.mass(), true),
+                ("C", &s.damping, &c, speed == 0.0),
+                ("K", &s.stiffness, &k, speed == 0.0),
+            ] {
+                let sd = sp.to_dense();
+                let n = de.nrows();
+                for j in 0..n {
+                    let scale = (0..n).fold(0.0f64, |m, i| m.max(de[(i, j)].abs()));
+                    for i in 0..n {
+                        let (a, b) = (sd[(i, j)], de[(i, j)]);
+                        if exact {
+                            assert_eq!(a, b, "{dofs:?} {name}({i}, {j}) at {speed}");
+                        } else {
+                            assert!(
+                                (a - b).abs() <= 1e-15 * scale,
+                                "{dofs:?} {name}({i}, {j}) at {speed}: {a} vs {b}"
+                            );
+                        }
+                    }
+                }
+            }
+            assert_eq!(pattern(&s.damping), pattern(&base.damping));
+            assert_eq!(pattern(&s.stiffness), pattern(&base.stiffness));
+        }
+        eprintln!(
+            "{dofs:?}: n = {}, nnz M {}, C {}, K {} (dense {})",
+            r.ndof(),
+            base.mass.compute_nnz(),
+            base.damping.compute_nnz(),
+            base.stiffness.compute_nnz(),
+            r.ndof() * r.ndof()
+        );
+    }
+}

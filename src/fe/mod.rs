@@ -4,6 +4,7 @@
 //!
 //! [`SecondOrderSystem`]: crate::system::SecondOrderSystem
 
+pub mod assembly;
 pub mod asymmetric_shaft;
 pub mod bearing;
 pub mod disk;

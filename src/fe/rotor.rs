@@ -10,6 +10,7 @@
 //! other in this linear model (as in ROSS 3.0.0): no gyroscopic, bearing cross or torque
 //! terms join them, so each mode is lateral, axial or torsional.
 
+use super::assembly::{Sink, SparseMatrices, Triplets};
 use super::bearing::{AxialBearing, Bearing};
 use super::disk::Disk;
 use super::shaft::{Mat2, Mat8, ShaftElement};
@@ -128,21 +129,94 @@ pub struct Rotor {
 }
 
 /// Adds an element's lateral matrix at nodes `e`, `e + 1` (node size `per_node`).
-fn add8(global: &mut Mat<f64>, per_node: usize, e: usize, m: &Mat8) {
+fn add8(global: &mut impl Sink, per_node: usize, e: usize, m: &Mat8) {
     let at = |i: usize| per_node * (e + i / 4) + i % 4;
     for i in 0..8 {
         for j in 0..8 {
-            global[(at(i), at(j))] += m[(i, j)];
+            global.add(at(i), at(j), m[(i, j)]);
         }
     }
 }
 
 /// Adds an element's axial or torsional matrix on DOF `offset` of nodes `e`, `e + 1`.
-fn add2(global: &mut Mat<f64>, per_node: usize, e: usize, offset: usize, m: &Mat2) {
+fn add2(global: &mut impl Sink, per_node: usize, e: usize, offset: usize, m: &Mat2) {
     for i in 0..2 {
         for j in 0..2 {
-            global[(per_node * (e + i) + offset, per_node * (e + j) + offset)] += m[(i, j)];
+            global.add(
+                per_node * (e + i) + offset,
+                per_node * (e + j) + offset,
+                m[(i, j)],
+            );
         }
+    }
+}
+
+/// The speed-independent global matrices in one storage.
+struct Parts<S> {
+    mass: S,
+    /// Shaft bending (and axial, torsional) stiffness plus geometric stiffness.
+    stiffness: S,
+    gyroscopic: S,
+    internal_damping: S,
+    circulatory: S,
+}
+
+/// The one element and disk loop behind the dense and the sparse matrices.
+fn assemble<S: Sink>(
+    elements: &[(usize, ShaftElement)],
+    disks: &[Disk],
+    dofs: DofSet,
+    new: impl Fn() -> S,
+) -> Parts<S> {
+    let per_node = dofs.per_node();
+    let (mut mass, mut k, mut g, mut ci, mut kc) = (new(), new(), new(), new(), new());
+    let (z, tz) = (Dof::Z.offset(), Dof::ThetaZ.offset());
+    for (e, el) in elements.iter() {
+        let e = *e;
+        add8(&mut mass, per_node, e, &el.mass());
+        add8(
+            &mut k,
+            per_node,
+            e,
+            &(el.stiffness() + el.geometric_stiffness()),
+        );
+        add8(&mut g, per_node, e, &el.gyroscopic());
+        if el.internal_damping != 0.0 {
+            add8(&mut ci, per_node, e, &el.internal_damping_matrix());
+            add8(&mut kc, per_node, e, &el.circulatory());
+        }
+        if dofs == DofSet::LateralAxialTorsional {
+            let (ka, kt) = (el.axial_stiffness(), el.torsional_stiffness());
+            add2(&mut mass, per_node, e, z, &el.axial_mass());
+            add2(&mut k, per_node, e, z, &ka);
+            add2(&mut mass, per_node, e, tz, &el.torsional_mass());
+            add2(&mut k, per_node, e, tz, &kt);
+            if el.internal_damping != 0.0 {
+                add2(&mut ci, per_node, e, z, &(ka * el.internal_damping));
+                add2(&mut ci, per_node, e, tz, &(kt * el.internal_damping));
+            }
+        }
+    }
+    for d in disks {
+        let o = per_node * d.node;
+        let (dm, dg) = (d.mass_matrix(), d.gyroscopic());
+        for i in 0..4 {
+            for j in 0..4 {
+                mass.add(o + i, o + j, dm[(i, j)]);
+                g.add(o + i, o + j, dg[(i, j)]);
+            }
+        }
+        if dofs == DofSet::LateralAxialTorsional {
+            mass.add(o + z, o + z, d.mass);
+            mass.add(o + tz, o + tz, d.polar_inertia);
+        }
+    }
+    Parts {
+        mass,
+        stiffness: k,
+        gyroscopic: g,
+        internal_damping: ci,
+        circulatory: kc,
     }
 }
 
@@ -219,58 +293,12 @@ impl Rotor {
                 }
             }
         }
-        let per_node = dofs.per_node();
-        let n = per_node * (last + 1);
-        let mut mass = Mat::zeros(n, n);
-        let mut k = Mat::zeros(n, n);
-        let mut g = Mat::zeros(n, n);
-        let mut ci = Mat::zeros(n, n);
-        let mut kc = Mat::zeros(n, n);
+        let n = dofs.per_node() * (last + 1);
         let mut positions = vec![0.0];
         for l in span_length.iter().flatten() {
             positions.push(positions.last().copied().unwrap_or(0.0) + l);
         }
-        let (z, tz) = (Dof::Z.offset(), Dof::ThetaZ.offset());
-        for (e, el) in elements.iter() {
-            let e = *e;
-            add8(&mut mass, per_node, e, &el.mass());
-            add8(
-                &mut k,
-                per_node,
-                e,
-                &(el.stiffness() + el.geometric_stiffness()),
-            );
-            add8(&mut g, per_node, e, &el.gyroscopic());
-            if el.internal_damping != 0.0 {
-                add8(&mut ci, per_node, e, &el.internal_damping_matrix());
-                add8(&mut kc, per_node, e, &el.circulatory());
-            }
-            if dofs == DofSet::LateralAxialTorsional {
-                let (ka, kt) = (el.axial_stiffness(), el.torsional_stiffness());
-                add2(&mut mass, per_node, e, z, &el.axial_mass());
-                add2(&mut k, per_node, e, z, &ka);
-                add2(&mut mass, per_node, e, tz, &el.torsional_mass());
-                add2(&mut k, per_node, e, tz, &kt);
-                if el.internal_damping != 0.0 {
-                    add2(&mut ci, per_node, e, z, &(ka * el.internal_damping));
-                    add2(&mut ci, per_node, e, tz, &(kt * el.internal_damping));
-                }
-            }
-        }
-        for d in &disks {
-            let o = per_node * d.node;
-            let (dm, dg) = (d.mass_matrix(), d.gyroscopic());
-            for i in 0..4 {
-                for j in 0..4 {
-                    mass[(o + i, o + j)] += dm[(i, j)];
-                    g[(o + i, o + j)] += dg[(i, j)];
-                }
-            }
-            if dofs == DofSet::LateralAxialTorsional {
-                mass[(o + z, o + z)] += d.mass;
-                mass[(o + tz, o + tz)] += d.polar_inertia;
-            }
-        }
+        let parts = assemble(&elements, &disks, dofs, || Mat::zeros(n, n));
         let mut rotor = Rotor {
             elements,
             nodes: last + 1,
@@ -279,11 +307,11 @@ impl Rotor {
             bearings,
             axial_bearings: axial,
             positions,
-            mass,
-            shaft_stiffness: k,
-            gyroscopic: g,
-            internal_damping: ci,
-            circulatory: kc,
+            mass: parts.mass,
+            shaft_stiffness: parts.stiffness,
+            gyroscopic: parts.gyroscopic,
+            internal_damping: parts.internal_damping,
+            circulatory: parts.circulatory,
             speed: 0.0,
             damping_now: Mat::zeros(n, n),
             stiffness_now: Mat::zeros(n, n),
@@ -423,6 +451,33 @@ impl Rotor {
         let mut k = Mat::from_fn(n, n, |i, j| {
             self.shaft_stiffness[(i, j)] + speed * self.circulatory[(i, j)]
         });
+        self.add_bearings(speed, &mut c, &mut k);
+        (c, k)
+    }
+
+    /// M, C(Ω) and K(Ω) at `speed` as sparse column matrices, assembled by the same element,
+    /// disk and bearing loops as the dense ones (equal to them entry for entry; the pattern
+    /// does not depend on the speed). For large rotors, where a dense n × n factorisation is
+    /// the cost.
+    pub fn sparse_matrices_at(&self, speed: f64) -> SparseMatrices {
+        let n = self.mass.nrows();
+        let parts = assemble(&self.elements, &self.disks, self.dofs, || Triplets::new(n));
+        let mut c = Triplets::new(n);
+        c.add_scaled(&parts.internal_damping, 1.0);
+        c.add_scaled(&parts.gyroscopic, speed);
+        let mut k = Triplets::new(n);
+        k.add_scaled(&parts.stiffness, 1.0);
+        k.add_scaled(&parts.circulatory, speed);
+        self.add_bearings(speed, &mut c, &mut k);
+        SparseMatrices {
+            mass: parts.mass.to_sparse(),
+            damping: c.to_sparse(),
+            stiffness: k.to_sparse(),
+        }
+    }
+
+    /// Adds the bearings' C_b(Ω) and K_b(Ω) (every coefficient kept, zero or not).
+    fn add_bearings(&self, speed: f64, c: &mut impl Sink, k: &mut impl Sink) {
         for b in &self.bearings {
             let kb = b.stiffness_at(speed);
             let cb = b.damping_at(speed);
@@ -430,15 +485,15 @@ impl Rotor {
             let other = b.to_node.map(|t| self.dof(t, Dof::X));
             for i in 0..2 {
                 for j in 0..2 {
-                    k[(a + i, a + j)] += kb[i][j];
-                    c[(a + i, a + j)] += cb[i][j];
+                    k.add_structural(a + i, a + j, kb[i][j]);
+                    c.add_structural(a + i, a + j, cb[i][j]);
                     if let Some(o) = other {
-                        k[(o + i, o + j)] += kb[i][j];
-                        c[(o + i, o + j)] += cb[i][j];
-                        k[(a + i, o + j)] -= kb[i][j];
-                        c[(a + i, o + j)] -= cb[i][j];
-                        k[(o + i, a + j)] -= kb[i][j];
-                        c[(o + i, a + j)] -= cb[i][j];
+                        k.add_structural(o + i, o + j, kb[i][j]);
+                        c.add_structural(o + i, o + j, cb[i][j]);
+                        k.add_structural(a + i, o + j, -kb[i][j]);
+                        c.add_structural(a + i, o + j, -cb[i][j]);
+                        k.add_structural(o + i, a + j, -kb[i][j]);
+                        c.add_structural(o + i, a + j, -cb[i][j]);
                     }
                 }
             }
@@ -446,19 +501,18 @@ impl Rotor {
         for b in &self.axial_bearings {
             let (kz, cz) = b.at(speed);
             let a = self.dof(b.node, Dof::Z);
-            k[(a, a)] += kz;
-            c[(a, a)] += cz;
+            k.add_structural(a, a, kz);
+            c.add_structural(a, a, cz);
             if let Some(t) = b.to_node {
                 let o = self.dof(t, Dof::Z);
-                k[(o, o)] += kz;
-                c[(o, o)] += cz;
-                k[(a, o)] -= kz;
-                c[(a, o)] -= cz;
-                k[(o, a)] -= kz;
-                c[(o, a)] -= cz;
+                k.add_structural(o, o, kz);
+                c.add_structural(o, o, cz);
+                k.add_structural(a, o, -kz);
+                c.add_structural(a, o, -cz);
+                k.add_structural(o, a, -kz);
+                c.add_structural(o, a, -cz);
             }
         }
-        (c, k)
     }
 }
 
