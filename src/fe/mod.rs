@@ -1,6 +1,8 @@
 //! Finite-element rotors: rotating Timoshenko shaft elements, rigid disks and point masses,
 //! linear bearings and seals, and their assembly into a [`SecondOrderSystem`] with the spin
-//! speed as parameter; rotors read from ROSS files.
+//! speed as parameter (dense, or sparse from the same loop: [`assembly`]); lateral DOFs per
+//! node, optionally with the axial and torsional ones ([`DofSet`]); rotors read from ROSS
+//! files.
 //!
 //! [`SecondOrderSystem`]: crate::system::SecondOrderSystem
 

@@ -101,13 +101,11 @@ pub enum RotorError {
     /// Axial bearing coefficients on a rotor without axial DOFs.
     #[error("axial bearing coefficients (kzz, czz) need dofs = \"lateral_axial_torsional\"")]
     AxialWithoutDofs,
-    /// A model that supports lateral DOFs only.
-    #[error("{what} supports lateral DOFs only (dofs = \"lateral\")")]
-    LateralOnly { what: &'static str },
 }
 
 /// An assembled finite-element rotor. Each element joins its node `n` to `n + 1`; several
-/// elements may share a span (concentric sleeves, as ROSS allows with equal `n`).
+/// elements may share a span (concentric sleeves, as ROSS allows with equal `n`). Every node
+/// carries the DOFs of the rotor's [`DofSet`], indexed by [`Rotor::dof`].
 #[derive(Clone, Debug)]
 pub struct Rotor {
     elements: Vec<(usize, ShaftElement)>,
