@@ -259,3 +259,44 @@ fn unknown_keys_wrong_types_and_syntax_errors_are_positioned() {
     assert_eq!(e.line, 6, "{e}");
     assert!(e.message.starts_with("TOML syntax"), "{e}");
 }
+
+/// With ROSS's 6 DOF per node (`load_with(…, DofSet::LateralAxialTorsional)`) a bearing's `kzz`
+/// and `czz` tables become an axial bearing evaluated as the lateral tables (PCHIP: the table
+/// values at the table speeds); the lateral import ignores them as before. A non-zero `mzz` and
+/// point masses (whose axial `mz` ROSS does not write) are refused at their table or key with
+/// the option on, accepted without it.
+#[test]
+fn axial_bearing_tables_come_through_with_axial_dofs() {
+    use whirl::fe::ross::load_with;
+    use whirl::fe::DofSet;
+    let full = DofSet::LateralAxialTorsional;
+    let text = MINI.replace("cyy = 0\n", "cyy = 0\nkzz = [1e7, 2e7, 4e7]\nczz = 5.0\n");
+    let r = load_with("mini.toml", &text, full).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.axial_bearings().len(), 1);
+    let a = &r.axial_bearings()[0];
+    assert_eq!((a.node, a.to_node), (0, None));
+    for (speed, k) in [(0.0, 1e7), (100.0, 2e7), (200.0, 4e7)] {
+        assert_eq!(a.at(speed), (k, 5.0));
+    }
+    let lateral = load_with("mini.toml", &text, DofSet::Lateral).unwrap();
+    assert!(lateral.axial_bearings().is_empty());
+    assert_eq!(lateral.dofs_per_node(), 4);
+
+    let mzz = MINI.replace("cyy = 0\n", "cyy = 0\nmzz = 0.5\n");
+    let e = load_with("mini.toml", &mzz, full).expect_err("mzz refused");
+    let line = mzz.lines().position(|l| l.starts_with("mzz")).unwrap() + 1;
+    assert_eq!(e.line, line, "{e}");
+    assert!(e.message.contains("mzz = 0.5"), "{e}");
+    assert!(load_with("mini.toml", &mzz, DofSet::Lateral).is_ok());
+
+    let pm = format!("{MINI}\n[\"PointMass_PM 0\"]\nn = 1\nmx = 2.0\nmy = 2.0\n");
+    let e = load_with("mini.toml", &pm, full).expect_err("point mass refused");
+    let line = pm
+        .lines()
+        .position(|l| l.contains("PointMass_PM 0"))
+        .unwrap()
+        + 1;
+    assert_eq!(e.line, line, "{e}");
+    assert!(e.message.contains("point mass"), "{e}");
+    assert!(load_with("mini.toml", &pm, DofSet::Lateral).is_ok());
+}
