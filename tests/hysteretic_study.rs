@@ -117,5 +117,13 @@ fn bad_loss_factors_are_rejected_at_their_key() {
             "5:64",
             "no loss factor on an asymmetric section",
         ),
+        (
+            study("{ length = 0.5, outer_diameter = 0.05, loss_factor = 0.01 }").replace(
+                "kind = \"rotor\"\n",
+                "kind = \"rotor\"\ndofs = \"lateral_axial_torsional\"\n",
+            ),
+            "6:64",
+            "hysteretic loss acts on bending only",
+        ),
     ]);
 }

@@ -16,8 +16,9 @@ use super::campbell::{assign, rows, CampbellOptions, CampbellResult};
 use super::critical_speeds::critical_speeds;
 use super::hysteretic::{hysteretic_modes_of, HystereticOptions, HystereticProblem};
 use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode, Whirl, SCHEMA_VERSION};
-use crate::fe::Rotor;
+use crate::fe::{Dof, Rotor};
 use crate::linalg::C64;
+use crate::system::SecondOrderSystem;
 use crate::system::Status;
 
 /// Modes of `rotor` at `speed` [rad/s] with element loss factors `loss`, lowest |λ| of the
@@ -47,10 +48,24 @@ pub fn lossy_modes(
         .into_iter()
         .map(|m| {
             let lambda = C64::new(m.eigenvalue[0], m.eigenvalue[1]);
-            mode(&at, lambda, m.shape)
+            mode(&at, lambda, all_dofs(rotor, m.shape))
         })
         .collect();
     Ok((modes, unconverged))
+}
+
+/// A shape on the lateral DOFs (the hysteretic problem of a rotor with axial and torsional
+/// DOFs keeps only those, `[x, y, θx, θy]` per node) on all the rotor's DOFs.
+fn all_dofs(rotor: &Rotor, shape: Vec<C64>) -> Vec<C64> {
+    if shape.len() == rotor.ndof() {
+        return shape;
+    }
+    const LATERAL: [Dof; 4] = [Dof::X, Dof::Y, Dof::ThetaX, Dof::ThetaY];
+    let mut full = vec![C64::new(0.0, 0.0); rotor.ndof()];
+    for (j, z) in shape.into_iter().enumerate() {
+        full[rotor.dof(j / 4, LATERAL[j % 4])] = z;
+    }
+    full
 }
 
 fn not_converged(at: f64, change: Option<f64>) -> Status {
