@@ -143,11 +143,16 @@ impl Lu {
     }
 }
 
-/// Eigenvalues of a general real square matrix.
+/// Eigenvalues of a general real square matrix: nalgebra's real Schur form with an iteration
+/// cap (100 n QR sweeps), then faer's if that does not converge. nalgebra comes first because
+/// its iteration is bounded: faer 0.24's QR never returns on some exactly structured matrices
+/// (observed on the state matrix of an isotropic 20-element two-disk rotor at rest, 168 states;
+/// a 1e-13 perturbation or any speed > 0 avoids it), while nalgebra reports non-convergence.
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
-    if a.nrows() <= 96 {
-        let m = nalgebra::DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
-        let ev = m.complex_eigenvalues();
+    let n = a.nrows();
+    let m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)]);
+    if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1)) {
+        let ev = schur.complex_eigenvalues();
         return Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect());
     }
     a.eigenvalues().ok()

@@ -925,3 +925,45 @@ fn sparse_matrices_equal_the_dense_ones() {
         );
     }
 }
+
+/// Regression: the state matrix of this isotropic 20-element two-disk rotor at rest (168
+/// states) made faer 0.24's QR loop forever in `stability`; `linalg::eigenvalues` now runs
+/// nalgebra's bounded Schur iteration first. Reference: the lowest eigenvalues from the
+/// independent shift-invert Arnoldi path of `modal` (its Ritz residuals ≤ 1e-10 |θ|) — every one
+/// is among the full spectrum to 1e-8 (the dense QR on the balanced state matrix), and the
+/// damped rotor is stable.
+#[test]
+fn stability_of_an_isotropic_rotor_at_rest_returns() {
+    let steel = Material {
+        density: 7810.0,
+        youngs_modulus: 211e9,
+        shear_modulus: 81.2e9,
+    };
+    let el = ShaftElement::new(0.05, 0.02, 0.0, steel);
+    let b = |n| Bearing::constant(n, [1e7, 0.0, 0.0, 1e7], [1e3, 0.0, 0.0, 1e3]);
+    let mut r = Rotor::new(
+        vec![el; 20],
+        vec![
+            Disk::new(0, 20.0, 0.1, 0.05),
+            Disk::new(20, 20.0, 0.1, 0.05),
+        ],
+        vec![b(0), b(20)],
+    )
+    .unwrap();
+    let s = stability(&mut r, &[0.0, 1.0], 4);
+    assert!(
+        s.status.is_success() && s.threshold_speed.is_none(),
+        "{s:?}"
+    );
+    r.set_speed(0.0);
+    let all = whirl::modal::modal::eigenvalues(&r).unwrap();
+    let low = modal(&mut r, 0.0, &ModalOptions { modes: 6 });
+    for m in &low.points {
+        let l = whirl::linalg::C64::new(m.eigenvalue[0], m.eigenvalue[1]);
+        let d = all
+            .iter()
+            .map(|z| (*z - l).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-8 * l.norm(), "{l} not in the spectrum ({d})");
+    }
+}
