@@ -118,17 +118,24 @@ fn track_inner(
 ) -> Result<Vec<Vec<Mode>>, (f64, ModalError)> {
     use rayon::prelude::*;
     let candidates = ModalOptions { modes: count + 4 };
-    // The modes at every speed are independent: solved in parallel (each on its own copy of
-    // the rotor), then tracked in order, so the result does not depend on the thread count.
+    // The modes at every speed are independent: solved in parallel, one contiguous chunk of
+    // speeds per thread (each on its own copy of the rotor), then tracked in order, so the
+    // result does not depend on the thread count.
+    let chunk = speeds
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1))
+        .max(1);
     let all: Vec<Result<Vec<Mode>, (f64, ModalError)>> = speeds
-        .par_iter()
-        .map_init(
-            || rotor.clone(),
-            |r, &speed| {
-                r.set_speed(speed);
-                modes(r, &candidates).map_err(|e| (speed, e))
-            },
-        )
+        .par_chunks(chunk)
+        .flat_map_iter(|part| {
+            let mut r = rotor.clone();
+            part.iter()
+                .map(|&speed| {
+                    r.set_speed(speed);
+                    modes(&r, &candidates).map_err(|e| (speed, e))
+                })
+                .collect::<Vec<_>>()
+        })
         .collect();
     let mut all = all.into_iter().rev();
     let mut first = all.next().expect("at least one speed")?;

@@ -2,6 +2,7 @@
 //! speeds, stability (log decrement, threshold speed) and unbalance response; the exact
 //! rotating Timoshenko shaft the finite elements are checked against.
 
+pub mod arnoldi;
 pub mod campbell;
 pub mod critical_speeds;
 pub mod exact_timoshenko;

@@ -196,178 +196,18 @@ pub fn dense_modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, M
 }
 
 /// The `count` eigenpairs (λ, displacement part of the eigenvector) with Im λ > 0 nearest
-/// zero, by Arnoldi on the shift-invert operator (A − σI)⁻¹ with a small negative real shift σ
-/// (so a free rotor's singular K does no harm). Applying the operator is one solve with the
-/// n × n matrix K + σC + σ²M, factored once:
-/// (A − σI) y = x ⇔ (K + σC + σ²M) y₁ = −M x₂ − (C + σM) x₁, y₂ = x₁ + σ y₁.
-/// The Krylov space grows (40 + 4·count vectors, doubled up to 2n) until every wanted Ritz
-/// pair has a residual below 1e-10 |θ|; `None` if it never does.
+/// zero, by shift-invert Arnoldi ([`super::arnoldi::eigenpairs`]: a small negative real
+/// shift, a sparse LU of K + σC + σ²M, the Krylov space extended until every wanted Ritz pair
+/// has a residual below 1e-10 |θ|); `None` if it never does.
 pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>> {
-    let n = rotor.ndof();
-    let (m, c, k) = (rotor.mass(), rotor.damping(), rotor.stiffness());
-    let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
-    let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
-    let sigma = -1e-4 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3);
-    let mut lu = crate::linalg::Lu::new(n);
-    {
-        let mut a = lu.storage_mut();
-        for j in 0..n {
-            for i in 0..n {
-                a[(i, j)] = k[(i, j)] + sigma * c[(i, j)] + sigma * sigma * m[(i, j)];
-            }
-        }
-    }
-    lu.factor_stored();
-    if lu.pivot_ratio() < 1e-14 {
-        return None;
-    }
-    let dim = 2 * n;
-    // The non-zeros of M and C + σM by column (FE matrices are banded: this keeps the
-    // operator's cost linear in the model size).
-    let mut cols: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); n];
-    for (j, col) in cols.iter_mut().enumerate() {
-        for i in 0..n {
-            let (mij, cij) = (m[(i, j)], c[(i, j)] + sigma * m[(i, j)]);
-            if mij != 0.0 || cij != 0.0 {
-                col.push((i, mij, cij));
-            }
-        }
-    }
-    let apply = |lu: &mut crate::linalg::Lu, x: &[f64], y: &mut [f64]| {
-        let (x1, x2) = x.split_at(n);
-        let mut r = vec![0.0; n];
-        for (j, col) in cols.iter().enumerate() {
-            let (a1, a2) = (x1[j], x2[j]);
-            if a1 == 0.0 && a2 == 0.0 {
-                continue;
-            }
-            for &(i, mij, cij) in col {
-                r[i] -= mij * a2 + cij * a1;
-            }
-        }
-        lu.solve_in_place(&mut r);
-        for i in 0..n {
-            y[i] = r[i];
-            y[n + i] = x1[i] + sigma * r[i];
-        }
-    };
-    let mut size = (40 + 4 * count).min(dim);
-    loop {
-        if let Some(out) = arnoldi_pass(&mut lu, &apply, dim, n, size, count, sigma) {
-            return Some(out);
-        }
-        if size == dim {
-            return None;
-        }
-        size = (2 * size).min(dim);
-    }
-}
-
-type Apply<'a> = dyn Fn(&mut crate::linalg::Lu, &[f64], &mut [f64]) + 'a;
-
-fn arnoldi_pass(
-    lu: &mut crate::linalg::Lu,
-    apply: &Apply<'_>,
-    dim: usize,
-    n: usize,
-    size: usize,
-    count: usize,
-    sigma: f64,
-) -> Option<Vec<(C64, Vec<C64>)>> {
-    let mut v: Vec<Vec<f64>> = Vec::with_capacity(size + 1);
-    let mut h = nalgebra::DMatrix::<f64>::zeros(size + 1, size);
-    let mut q: Vec<f64> = (0..dim)
-        .map(|i| 1.0 + 0.5 * ((i as f64) * 0.7).sin())
-        .collect();
-    let nq = crate::linalg::norm2(&q);
-    q.iter_mut().for_each(|x| *x /= nq);
-    v.push(q);
-    let mut w = vec![0.0; dim];
-    let mut steps = size;
-    for j in 0..size {
-        apply(lu, &v[j], &mut w);
-        // Modified Gram–Schmidt, twice (keeps the basis orthogonal to rounding).
-        for _ in 0..2 {
-            for (i, vi) in v.iter().enumerate() {
-                let d = crate::linalg::dot_unrolled(vi, &w);
-                h[(i, j)] += d;
-                w.iter_mut().zip(vi).for_each(|(a, b)| *a -= d * b);
-            }
-        }
-        let nw = crate::linalg::norm2(&w);
-        h[(j + 1, j)] = nw;
-        if !nw.is_finite() {
-            return None;
-        }
-        if nw <= 1e-14 * h[(j, j)].abs().max(1.0) {
-            steps = j + 1;
-            break;
-        }
-        v.push(w.iter().map(|x| x / nw).collect());
-    }
-    let beta = if steps < size || steps == dim {
-        0.0
-    } else {
-        h[(steps, steps - 1)]
-    };
-    // Ritz pairs from the Hessenberg matrix.
-    let hf = Mat::from_fn(steps, steps, |i, j| h[(i, j)]);
-    let evd = hf.eigen().ok()?;
-    let (theta, svec) = (evd.S(), evd.U());
-    let mut cands: Vec<(C64, Vec<C64>)> = Vec::new();
-    for t in 0..steps {
-        let th = theta[t];
-        if th.norm() == 0.0 {
-            continue;
-        }
-        let lambda = C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / th;
-        if lambda.im <= 1e-9 * lambda.norm() {
-            continue;
-        }
-        let sn = (0..steps)
-            .map(|i| svec[(i, t)].norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let s: Vec<C64> = (0..steps).map(|i| svec[(i, t)] * (1.0 / sn)).collect();
-        let resid = beta * s[steps - 1].norm();
-        if resid > 1e-10 * th.norm() {
-            continue;
-        }
-        // The Ritz vector is formed below, for the kept pairs only.
-        cands.push((lambda, s));
-    }
-    // Every converged pair must be accounted for before the wanted ones are trusted: the
-    // largest |θ| (smallest |λ − σ|) converge first, so require `count` converged ones and
-    // that none of the unconverged is nearer zero than the last wanted one.
-    cands.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
-    if cands.len() < count {
-        return None;
-    }
-    let last = cands[count - 1].0.norm();
-    for t in 0..steps {
-        let th = theta[t];
-        let lambda = C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / th;
-        if lambda.im > 1e-9 * lambda.norm()
-            && lambda.norm() < last * (1.0 - 1e-9)
-            && !cands
-                .iter()
-                .any(|c| (c.0 - lambda).norm() <= 1e-8 * lambda.norm())
-        {
-            return None;
-        }
-    }
-    cands.truncate(count);
-    let ritz = |s: &[C64]| {
-        let mut y = vec![C64::new(0.0, 0.0); n];
-        for (jj, vj) in v.iter().take(steps).enumerate() {
-            let sj = s[jj];
-            for i in 0..n {
-                y[i] += sj * vj[i];
-            }
-        }
-        y
-    };
-    Some(cands.into_iter().map(|(l, s)| (l, ritz(&s))).collect())
+    super::arnoldi::eigenpairs(
+        rotor.mass(),
+        rotor.damping(),
+        rotor.stiffness(),
+        count,
+        &super::arnoldi::ArnoldiOptions::for_count(count),
+    )
+    .map(|e| e.pairs)
 }
 
 fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
