@@ -215,24 +215,47 @@ pub fn eigenpairs(
     count: usize,
     options: &ArnoldiOptions,
 ) -> Option<Eigenpairs> {
+    run(m, c, k, count, options, false)
+}
+
+/// The `count` eigenvalues of M q̈ + C q̇ + K q = 0 nearest zero with Im λ ≥ 0 (the real ones
+/// included, a complex pair counted once), converged as in [`eigenpairs`]; no vectors.
+pub fn eigenvalues_nearest_zero(
+    m: &Mat<f64>,
+    c: &Mat<f64>,
+    k: &Mat<f64>,
+    count: usize,
+    options: &ArnoldiOptions,
+) -> Option<Vec<C64>> {
+    run(m, c, k, count, options, true).map(|e| e.pairs.into_iter().map(|p| p.0).collect())
+}
+
+fn run(
+    m: &Mat<f64>,
+    c: &Mat<f64>,
+    k: &Mat<f64>,
+    count: usize,
+    options: &ArnoldiOptions,
+    spectrum: bool,
+) -> Option<Eigenpairs> {
     let n = m.nrows();
     let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
     let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
-    let sigma = -1e-4 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3);
     let scale = (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3);
+    let sigma = -1e-4 * scale;
     let mut op = ShiftInvert::new(m.as_ref(), c.as_ref(), k.as_ref(), sigma, scale)?;
     let dim = 2 * n;
-    let mut krylov = Krylov::new(dim, options.start_size.max(2 * count + 2).min(dim));
+    let mut size = options.start_size.max(2 * count + 2).min(dim);
+    let mut krylov = Krylov::new(dim, size);
     let q0: Vec<f64> = (0..dim)
         .map(|i| 1.0 + 0.5 * ((i as f64) * 0.7).sin())
         .collect();
     krylov.set_start(&q0);
-    let mut size = options.start_size.max(2 * count + 2).min(dim);
     loop {
         if !krylov.extend(&mut op, size) {
             return None;
         }
-        if let Some(out) = krylov.ritz(count, sigma, n) {
+        if let Some(out) = krylov.ritz(count, sigma, n, spectrum) {
             return Some(out);
         }
         if krylov.steps >= dim || krylov.breakdown {
@@ -359,7 +382,8 @@ impl Krylov {
     }
 
     /// The wanted Ritz pairs if they have converged.
-    fn ritz(&self, count: usize, sigma: f64, n: usize) -> Option<Eigenpairs> {
+    /// `spectrum`: the real eigenvalues are wanted too (and no vectors are formed).
+    fn ritz(&self, count: usize, sigma: f64, n: usize, spectrum: bool) -> Option<Eigenpairs> {
         let m = self.steps;
         let beta = if self.breakdown {
             0.0
@@ -368,12 +392,14 @@ impl Krylov {
         };
         let hm = self.h.as_ref().submatrix(0, 0, m, m);
         let theta = hessenberg_eigenvalues(hm)?;
-        // Candidates: Im λ > 0 (Im θ < 0), by increasing |λ|.
+        // Candidates: Im λ > 0 (Im θ < 0), and the real ones for the spectrum, by increasing
+        // |λ|.
+        let floor = if spectrum { -1e-9 } else { 1e-9 };
         let mut cand: Vec<(C64, C64)> = theta
             .iter()
             .filter(|t| t.norm() > 0.0)
             .map(|&t| (C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / t, t))
-            .filter(|(l, _)| l.im > 1e-9 * l.norm())
+            .filter(|(l, _)| l.im > floor * l.norm())
             .collect();
         cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
         let mut iter = HessInverse::new(m);
@@ -414,6 +440,10 @@ impl Krylov {
         }
         if kept.len() < count {
             return None;
+        }
+        if spectrum {
+            let pairs = kept.iter().map(|&i| (cand[i].0, Vec::new())).collect();
+            return Some(Eigenpairs { pairs, krylov: m });
         }
         // Ritz vectors y = V s, displacement part, all in one product.
         let basis = MatRef::from_column_major_slice_with_stride(&self.v, n, m, self.dim);

@@ -155,6 +155,59 @@ pub fn eigenvalues(rotor: &Rotor) -> Result<Vec<C64>, ModalError> {
 /// lowest modes come from shift-invert Arnoldi ([`arnoldi_modes`]).
 pub const DENSE_LIMIT: usize = 160;
 
+/// The eigenvalues a stability test looks at.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Spectrum {
+    /// Every eigenvalue of the state matrix (dense QR).
+    All(Vec<C64>),
+    /// The `count` nearest zero with Im λ ≥ 0, real ones included (shift-invert Arnoldi).
+    Lowest(Vec<C64>),
+}
+
+impl Spectrum {
+    /// The eigenvalues.
+    pub fn values(&self) -> &[C64] {
+        match self {
+            Spectrum::All(v) | Spectrum::Lowest(v) => v,
+        }
+    }
+}
+
+/// The spectrum of M q̈ + C q̇ + K q = 0 for a stability test: every eigenvalue up to
+/// [`DENSE_LIMIT`] states; above it the `count` eigenvalues nearest zero (the lowest modes,
+/// real eigenvalues of a divergence included) by shift-invert Arnoldi, or every eigenvalue if
+/// Arnoldi does not converge. A threshold of instability is the speed where the least stable
+/// of the lowest modes crosses Re λ = 0: the high FE modes, far above the speed range, are not
+/// searched on large models.
+pub fn stability_spectrum(
+    mass: &Mat<f64>,
+    damping: &Mat<f64>,
+    stiffness: &Mat<f64>,
+    count: usize,
+) -> Result<Spectrum, ModalError> {
+    if 2 * mass.nrows() > DENSE_LIMIT {
+        let options = super::arnoldi::ArnoldiOptions::for_count(count);
+        if let Some(ev) =
+            super::arnoldi::eigenvalues_nearest_zero(mass, damping, stiffness, count, &options)
+        {
+            return Ok(Spectrum::Lowest(ev));
+        }
+    }
+    dense_spectrum(mass, damping, stiffness)
+}
+
+/// Every eigenvalue of the balanced state matrix (dense QR).
+pub fn dense_spectrum(
+    mass: &Mat<f64>,
+    damping: &Mat<f64>,
+    stiffness: &Mat<f64>,
+) -> Result<Spectrum, ModalError> {
+    let a = state_matrix_of(mass, damping, stiffness)?;
+    crate::linalg::eigenvalues(a.as_ref())
+        .map(Spectrum::All)
+        .ok_or(ModalError::NoConvergence)
+}
+
 /// The lowest `options.modes` modes (Im λ > 0, ordered by |λ|) at the rotor's current speed.
 ///
 /// Small models take every eigenpair of the dense state matrix; larger ones the eigenpairs

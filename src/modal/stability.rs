@@ -1,23 +1,41 @@
 //! Stability over speed: the logarithmic decrement of the tracked modes and the threshold
 //! speed of instability, the lowest speed at which an eigenvalue of the state matrix crosses
 //! into Re λ > 0 (located by bisection on max Re λ; internal damping, cross-coupled bearings).
+//! Models up to [`super::modal::DENSE_LIMIT`] states search every eigenvalue; larger ones the
+//! `modes + 4` nearest zero (the tracked modes and the tracking's spare candidates, real
+//! eigenvalues included) by shift-invert Arnoldi ([`stability_spectrum`]).
 
 use super::campbell::{rows, track, CampbellResult};
-use super::modal::{eigenvalues, SCHEMA_VERSION};
+use super::modal::{stability_spectrum, Spectrum, SCHEMA_VERSION};
 use crate::fe::Rotor;
-use crate::system::Status;
+use crate::system::{SecondOrderSystem, Status};
 
 /// A stability result (a [`CampbellResult`] with `kind = "stability"` and the threshold).
 pub type StabilityResult = CampbellResult;
 
-/// Largest real part of the eigenvalues at `speed`, relative to the largest |λ| (rigid-body
-/// noise below 1e-12 of the spectrum counts as zero).
-fn growth(rotor: &mut Rotor, speed: f64) -> Option<f64> {
-    rotor.set_speed(speed);
-    let ev = eigenvalues(rotor).ok()?;
+/// max Re λ of a spectrum, 0 within its rounding: 1e-12 of the largest |λ| for the whole
+/// spectrum (the QR's ε‖A‖ on rigid-body and undamped modes), 1e-10 of it for the lowest ones
+/// (Arnoldi's Ritz residual bound, relative to a much smaller |λ|).
+pub(crate) fn growth_of(spectrum: &Spectrum) -> f64 {
+    let ev = spectrum.values();
     let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
     let g = ev.iter().fold(f64::NEG_INFINITY, |m, z| m.max(z.re));
-    Some(if g.abs() <= 1e-12 * scale { 0.0 } else { g })
+    let tol = match spectrum {
+        Spectrum::All(_) => 1e-12,
+        Spectrum::Lowest(_) => 1e-10,
+    };
+    if g.abs() <= tol * scale {
+        0.0
+    } else {
+        g
+    }
+}
+
+/// Largest real part of the eigenvalues searched at `speed` (see the module doc).
+fn growth(rotor: &mut Rotor, speed: f64, count: usize) -> Option<f64> {
+    rotor.set_speed(speed);
+    let sp = stability_spectrum(rotor.mass(), rotor.damping(), rotor.stiffness(), count).ok()?;
+    Some(growth_of(&sp))
 }
 
 /// Log decrements of `modes` tracked modes over `speeds` and the threshold speed.
@@ -40,13 +58,22 @@ pub fn stability(rotor: &mut Rotor, speeds: &[f64], modes: usize) -> StabilityRe
             return result;
         }
     }
-    result.threshold_speed = threshold(rotor, speeds);
+    result.threshold_speed = threshold(rotor, speeds, modes);
     rotor.set_speed(old);
     result
 }
 
-/// The lowest speed in `speeds` where max Re λ turns positive, refined by bisection.
-pub fn threshold(rotor: &mut Rotor, speeds: &[f64]) -> Option<f64> {
+/// The lowest speed in `speeds` where max Re λ turns positive, refined by bisection; on large
+/// models λ ranges over the `modes + 4` eigenvalues nearest zero (see the module doc).
+pub fn threshold(rotor: &mut Rotor, speeds: &[f64], modes: usize) -> Option<f64> {
+    threshold_with(rotor, speeds, |r, s| growth(r, s, modes + 4))
+}
+
+fn threshold_with(
+    rotor: &mut Rotor,
+    speeds: &[f64],
+    growth: impl Fn(&mut Rotor, f64) -> Option<f64>,
+) -> Option<f64> {
     let old = rotor.speed();
     let mut prev: Option<(f64, f64)> = None;
     let mut found = None;
@@ -77,4 +104,63 @@ pub fn threshold(rotor: &mut Rotor, speeds: &[f64]) -> Option<f64> {
     }
     rotor.set_speed(old);
     found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fe::{Bearing, Disk, Material, ShaftElement};
+    use crate::modal::modal::dense_spectrum;
+
+    /// A 48-element internally damped shaft (392 states, above the dense limit) with one disk
+    /// and damped bearings.
+    fn damped_rotor() -> Rotor {
+        let steel = Material {
+            density: 7810.0,
+            youngs_modulus: 211e9,
+            shear_modulus: 81.2e9,
+        };
+        let mut el = ShaftElement::new(1.5 / 48.0, 0.05, 0.0, steel);
+        el.internal_damping = 2e-4;
+        let disks = vec![Disk::from_geometry(24, &steel, 0.07, 0.28, 0.05)];
+        let b = |node| Bearing::constant(node, [2e7, 0.0, 0.0, 2e7], [400.0, 0.0, 0.0, 400.0]);
+        Rotor::new(vec![el; 48], disks, vec![b(0), b(48)]).unwrap()
+    }
+
+    /// Independent reference: the full dense QR spectrum of the 392-state matrix. The
+    /// threshold found on the lowest eigenvalues by Arnoldi must be where the dense max Re λ
+    /// changes sign; checked 1e-4 away from it, where |Re λ| of the crossing mode (slope
+    /// ≈ 0.014 /s per rad/s here) is ~2e-4 /s, far above the dense QR's error on it
+    /// (ε‖A‖ ≈ 1e-6 /s: the whole FE spectrum reaches |λ| ~ 1e10 /s) and the Arnoldi one.
+    /// (At this size the dense path's own zero tolerance, 1e-12 of the largest |λ|, would
+    /// swallow growth rates up to ~0.02 /s: the lowest modes are the better test.)
+    #[test]
+    fn threshold_on_the_lowest_modes_is_the_dense_threshold() {
+        let mut r = damped_rotor();
+        assert!(2 * r.ndof() > crate::modal::modal::DENSE_LIMIT);
+        let speeds: Vec<f64> = (0..=40).map(|i| 50.0 * i as f64).collect();
+        let th = threshold(&mut r, &speeds, 4).expect("unstable within 2000 rad/s");
+        let dense_max_re = |r: &mut Rotor, s: f64| {
+            r.set_speed(s);
+            let sp = dense_spectrum(r.mass(), r.damping(), r.stiffness()).unwrap();
+            sp.values()
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, z| m.max(z.re))
+        };
+        let below = dense_max_re(&mut r, th * (1.0 - 1e-4));
+        let above = dense_max_re(&mut r, th * (1.0 + 1e-4));
+        println!("threshold {th} rad/s; dense max Re λ {below:e} below, {above:e} above");
+        assert!(below < 0.0 && above > 0.0, "{below:e} {above:e}");
+        // Away from the threshold both give the same max Re λ (the least stable eigenvalue is
+        // among the lowest), to 1e-5 /s: ten times the dense QR's absolute error above
+        // (observed difference 1.5e-6 /s on Re λ ≈ −1 /s).
+        for s in [0.5 * th, 1.5 * th] {
+            r.set_speed(s);
+            let fast =
+                growth_of(&stability_spectrum(r.mass(), r.damping(), r.stiffness(), 8).unwrap());
+            let full = dense_max_re(&mut r, s);
+            println!("{s}: max Re λ {fast:e} (Arnoldi), {full:e} (dense)");
+            assert!((fast - full).abs() < 1e-5, "{s}: {fast:e} vs {full:e}");
+        }
+    }
 }
