@@ -34,7 +34,10 @@ impl Default for CampbellOptions {
 pub struct CampbellPoint {
     /// Spin speed Ω [rad/s].
     pub speed: f64,
-    /// Index of the tracked mode (ordered by frequency at the first speed).
+    /// Mode number: the tracks present at the first speed are 0, 1, … by damped frequency
+    /// there; a track that loses its mode (continuity below one half) ends, and the mode it
+    /// continues with gets the next free number (in order of the speed where it begins), so a
+    /// number always denotes one continuously followed mode.
     pub mode: usize,
     /// ω_n [rad/s].
     pub natural_frequency: f64,
@@ -46,9 +49,10 @@ pub struct CampbellPoint {
     pub log_dec: f64,
     /// Whirl direction.
     pub whirl: Whirl,
-    /// MAC of the shape with the same track's shape at the previous speed (1 at the first):
-    /// below one half, the track has jumped to another mode (one that entered the lowest
-    /// modes as the tracked one left them), and plots break the line there.
+    /// MAC of the shape with the shape matched to the same tracking slot at the previous speed
+    /// (1 at the first speed): below one half the slot has jumped to another mode (one that
+    /// entered the lowest modes as the tracked one left them) and this point is the first of a
+    /// new mode number.
     #[serde(default = "unit")]
     pub continuity: f64,
 }
@@ -203,26 +207,207 @@ pub fn campbell(rotor: &mut Rotor, speeds: &[f64], options: &CampbellOptions) ->
     };
     match track(rotor, speeds, options.modes) {
         Ok(tracks) => {
+            let (numbers, _) = numbering(&tracks);
             result.points = rows(speeds, &tracks);
-            result.critical_speeds = critical_speeds(rotor, speeds, &tracks, &options.orders);
+            let mut crit = critical_speeds(rotor, speeds, &tracks, &options.orders);
+            for c in &mut crit {
+                c.mode = crossing_number(speeds, &tracks, &numbers, c);
+            }
+            result.critical_speeds = crit;
         }
         Err((at, _)) => result.status = Status::NonFinite { at },
     }
     result
 }
 
-/// The CSV rows of tracked modes, speed-major.
+/// The mode number of a critical speed found on tracking slot `c.mode`: the slot's number
+/// on the bracketing interval, or where the slot jumps inside it, the number at the end
+/// nearer the crossing (the end the refinement followed the mode from).
+fn crossing_number(
+    speeds: &[f64],
+    tracks: &[Vec<Mode>],
+    numbers: &[Vec<usize>],
+    c: &Crit,
+) -> usize {
+    let t = c.mode;
+    if speeds.len() < 2 {
+        return numbers[t][0];
+    }
+    let k = speeds
+        .iter()
+        .rposition(|&s| s <= c.speed)
+        .unwrap_or(0)
+        .min(speeds.len() - 2);
+    if numbers[t][k] == numbers[t][k + 1] {
+        return numbers[t][k];
+    }
+    let g = |k: usize| (tracks[t][k].damped_frequency - c.order * speeds[k]).abs();
+    if g(k) < g(k + 1) {
+        numbers[t][k]
+    } else {
+        numbers[t][k + 1]
+    }
+}
+
+/// Mode numbers and continuities of the tracks: `numbers[t][k]`, `continuity[t][k]` for slot
+/// t at speed k. Slot t starts as mode t; where its continuity drops below one half it starts
+/// a new number, counted on from the number of slots in order of speed (then slot).
+pub(crate) fn numbering(tracks: &[Vec<Mode>]) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
+    let len = tracks.first().map_or(0, |t| t.len());
+    let mut numbers: Vec<Vec<usize>> = (0..tracks.len()).map(|t| vec![t; len]).collect();
+    let mut continuity: Vec<Vec<f64>> = vec![vec![1.0; len]; tracks.len()];
+    let mut next = tracks.len();
+    let mut current: Vec<usize> = (0..tracks.len()).collect();
+    for k in 1..len {
+        for (t, tr) in tracks.iter().enumerate() {
+            let c = mac(&tr[k - 1].shape, &tr[k].shape);
+            continuity[t][k] = c;
+            if c < 0.5 {
+                current[t] = next;
+                next += 1;
+            }
+            numbers[t][k] = current[t];
+        }
+    }
+    (numbers, continuity)
+}
+
+/// The CSV rows of tracked modes, speed-major, numbered by [`numbering`].
 pub(crate) fn rows(speeds: &[f64], tracks: &[Vec<Mode>]) -> Vec<CampbellPoint> {
+    let (numbers, continuity) = numbering(tracks);
     let mut out = Vec::with_capacity(speeds.len() * tracks.len());
     for (k, &s) in speeds.iter().enumerate() {
         for (t, tr) in tracks.iter().enumerate() {
-            let continuity = if k == 0 {
-                1.0
-            } else {
-                mac(&tr[k - 1].shape, &tr[k].shape)
-            };
-            out.push(CampbellPoint::of(s, t, &tr[k], continuity));
+            out.push(CampbellPoint::of(
+                s,
+                numbers[t][k],
+                &tr[k],
+                continuity[t][k],
+            ));
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::C64;
+
+    fn mode_with(shape: [f64; 2], wd: f64) -> Mode {
+        Mode {
+            eigenvalue: [-1.0, wd],
+            natural_frequency: wd,
+            damped_frequency: wd,
+            damping_ratio: 0.0,
+            log_dec: 0.0,
+            whirl: Whirl::Forward,
+            orbits: Vec::new(),
+            shape: shape.iter().map(|&x| C64::new(x, 0.0)).collect(),
+        }
+    }
+
+    /// Hand-built tracks (reference: the MAC of real unit vectors is cos² of their angle):
+    /// slot 0 keeps shape (1, 0) then turns to (0, 1) at the third speed (MAC 0, a jump); slot 1
+    /// turns by 30° a step (MAC 0.75, continuous). Slot 0's jump starts mode 2 there.
+    #[test]
+    fn a_track_that_loses_its_mode_starts_a_new_mode_number() {
+        let c = |deg: f64| [deg.to_radians().cos(), deg.to_radians().sin()];
+        let tracks = vec![
+            vec![
+                mode_with([1.0, 0.0], 10.0),
+                mode_with([1.0, 0.0], 11.0),
+                mode_with([0.0, 1.0], 30.0),
+                mode_with([0.0, 1.0], 31.0),
+            ],
+            vec![
+                mode_with(c(0.0), 20.0),
+                mode_with(c(30.0), 21.0),
+                mode_with(c(60.0), 22.0),
+                mode_with(c(90.0), 23.0),
+            ],
+        ];
+        let (numbers, continuity) = numbering(&tracks);
+        assert_eq!(numbers, vec![vec![0, 0, 2, 2], vec![1, 1, 1, 1]]);
+        assert!(continuity[0][2] < 1e-30 && (continuity[1][2] - 0.75).abs() < 1e-12);
+        let speeds = [0.0, 1.0, 2.0, 3.0];
+        let pts = rows(&speeds, &tracks);
+        let modes: Vec<usize> = pts.iter().map(|p| p.mode).collect();
+        assert_eq!(modes, [0, 1, 0, 1, 2, 1, 2, 1]);
+        // A crossing found on slot 0 inside the jump interval belongs to the end nearer it.
+        let crit = |speed: f64| Crit {
+            speed,
+            frequency: speed,
+            mode: 0,
+            order: 10.0,
+            whirl: Whirl::Forward,
+        };
+        // g = ω_d − 10 Ω: 11 − 10 = 1 at speed 1, 30 − 20 = 10 at speed 2: speed 1 is nearer.
+        assert_eq!(crossing_number(&speeds, &tracks, &numbers, &crit(1.5)), 0);
+        assert_eq!(crossing_number(&speeds, &tracks, &numbers, &crit(2.5)), 2);
+    }
+
+    /// ROSS's compressor (tests/data/ross): seal-dominated modes enter the lowest eight as the
+    /// speed rises. Reference: ROSS 3.0.0 `run_campbell(linspace(0, 1000, 31), frequencies=8)`
+    /// (tests/ross_compressor.rs, /work/refs/ross_reference.md), whose eighth and seventh
+    /// frequencies at 666.67 rad/s, 1113.435773485877 and 1120.342446060959 rad/s, are not
+    /// continuations of modes present at rest. Whirl must carry them under mode numbers ≥ 8
+    /// (new tracks), to 1e-8 as the Campbell test; every mode number is one run of speeds whose
+    /// points after the first all have continuity ≥ 0.5.
+    #[test]
+    fn compressor_modes_entering_the_diagram_get_new_numbers() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/ross/compressor_example.toml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut r = crate::fe::ross::load(path, &text).unwrap();
+        let speeds: Vec<f64> = (0..31).map(|k| 1000.0 * k as f64 / 30.0).collect();
+        let c = campbell(
+            &mut r,
+            &speeds,
+            &CampbellOptions {
+                modes: 8,
+                orders: vec![1.0],
+            },
+        );
+        assert!(c.status.is_success());
+        for wd in [1113.435773485877, 1120.342446060959] {
+            let p = c
+                .points
+                .iter()
+                .filter(|p| (p.speed - speeds[20]).abs() < 1e-9)
+                .min_by(|a, b| {
+                    (a.damped_frequency - wd)
+                        .abs()
+                        .total_cmp(&(b.damped_frequency - wd).abs())
+                })
+                .unwrap();
+            assert!((p.damped_frequency - wd).abs() < 1e-8 * wd, "{p:?}");
+            assert!(p.mode >= 8, "{p:?}");
+        }
+        let last = c.points.iter().map(|p| p.mode).max().unwrap();
+        for m in 0..=last {
+            let idx: Vec<usize> = c
+                .points
+                .iter()
+                .filter(|p| p.mode == m)
+                .map(|p| speeds.iter().position(|&s| s == p.speed).unwrap())
+                .collect();
+            assert!(!idx.is_empty(), "mode {m} unused");
+            assert!(
+                idx.windows(2).all(|w| w[1] == w[0] + 1),
+                "mode {m}: {idx:?}"
+            );
+            let pts: Vec<&CampbellPoint> = c.points.iter().filter(|p| p.mode == m).collect();
+            assert!(pts[1..].iter().all(|p| p.continuity >= 0.5), "mode {m}");
+            assert!(
+                m < 8 || pts[0].continuity < 0.5,
+                "mode {m} starts without a jump"
+            );
+        }
+        for cs in &c.critical_speeds {
+            assert!(cs.mode <= last);
+        }
+    }
 }
