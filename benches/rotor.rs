@@ -121,6 +121,11 @@ fn ross_compressor(c: &mut Criterion) {
     g.bench_function("campbell_31_speeds_tracks_only", |b| {
         b.iter(|| black_box(whirl::modal::campbell::track(&mut r, &speeds, 8).unwrap()))
     });
+    // The threshold search alone: max Re λ of the 12 eigenvalues nearest zero at each of the
+    // 31 speeds (the compressor is stable up to 1000 rad/s, so no bisection follows).
+    g.bench_function("threshold_31_speeds", |b| {
+        b.iter(|| black_box(whirl::modal::stability::threshold(&mut r, &speeds, 8)))
+    });
     let freqs: Vec<f64> = (0..301).map(|k| 1000.0 * k as f64 / 300.0).collect();
     let u = [Unbalance {
         node: 29,

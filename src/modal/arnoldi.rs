@@ -114,7 +114,7 @@ impl ShiftInvert {
             )
             .ok()?;
         // Singularity check: one solve must reproduce its right-hand side.
-        let b: Vec<f64> = (0..n).map(|i| 1.0 + ((i as f64) * 0.37).cos()).collect();
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + 1.0 / (1.0 + i as f64)).collect();
         op.r.copy_from_slice(&b);
         op.solve();
         let mut worst = 0.0f64;
@@ -247,8 +247,14 @@ fn run(
     let dim = 2 * n;
     let mut size = options.start_size.max(2 * count + 2).min(dim);
     let mut krylov = Krylov::new(dim, size);
+    // q0_i = 1 + sin(0.7 i) / 2, the sines by their three-term recurrence.
+    let (c2, mut s0, mut s1) = (2.0 * 0.7f64.cos(), 0.0f64, 0.7f64.sin());
     let q0: Vec<f64> = (0..dim)
-        .map(|i| 1.0 + 0.5 * ((i as f64) * 0.7).sin())
+        .map(|_| {
+            let q = 1.0 + 0.5 * s0;
+            (s0, s1) = (s1, c2 * s1 - s0);
+            q
+        })
         .collect();
     krylov.set_start(&q0);
     loop {
@@ -402,13 +408,13 @@ impl Krylov {
             .filter(|(l, _)| l.im > floor * l.norm())
             .collect();
         cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
-        let mut iter = HessInverse::new(m);
+        let mut iter = HessInverse::new(hm);
         // Residuals on demand: (converged, s) per candidate.
         let mut memo: Vec<Option<(bool, Vec<C64>)>> = vec![None; cand.len()];
         let mut eval = |i: usize, memo: &mut Vec<Option<(bool, Vec<C64>)>>| -> Option<bool> {
             if memo[i].is_none() {
                 let th = cand[i].1;
-                let s = iter.null_vector(hm, th)?;
+                let s = iter.null_vector(th)?;
                 let resid = beta * s[m - 1].norm();
                 memo[i] = Some((resid <= 1e-10 * th.norm(), s));
             }
@@ -488,6 +494,11 @@ fn hessenberg_eigenvalues(h: MatRef<'_, f64>) -> Option<Vec<C64>> {
 /// Inverse iteration on H − θI for an upper Hessenberg H (O(m²) per solve: Gaussian
 /// elimination with partial pivoting between neighbouring rows).
 struct HessInverse {
+    m: usize,
+    /// H, row-major.
+    h: Vec<f64>,
+    /// max |H_ij|.
+    hnorm: f64,
     a: Vec<C64>,
     x: Vec<C64>,
     /// Per elimination step: rows swapped, multiplier.
@@ -495,8 +506,20 @@ struct HessInverse {
 }
 
 impl HessInverse {
-    fn new(m: usize) -> Self {
+    fn new(h: MatRef<'_, f64>) -> Self {
+        let m = h.nrows();
+        let mut hr = vec![0.0; m * m];
+        let mut hnorm = 0.0f64;
+        for j in 0..m {
+            for i in 0..(j + 2).min(m) {
+                hr[i * m + j] = h[(i, j)];
+                hnorm = hnorm.max(h[(i, j)].abs());
+            }
+        }
         HessInverse {
+            m,
+            h: hr,
+            hnorm,
             a: vec![C64::new(0.0, 0.0); m * m],
             x: vec![C64::new(0.0, 0.0); m],
             steps: vec![(false, C64::new(0.0, 0.0)); m],
@@ -504,18 +527,18 @@ impl HessInverse {
     }
 
     /// A unit vector s with (H − θI) s ≈ 0 (θ an eigenvalue of H to working precision).
-    fn null_vector(&mut self, h: MatRef<'_, f64>, theta: C64) -> Option<Vec<C64>> {
-        let m = h.nrows();
-        // Row-major copy of H − θI.
+    fn null_vector(&mut self, theta: C64) -> Option<Vec<C64>> {
+        let m = self.m;
+        // Row-major copy of H − θI (the Hessenberg part; the rest stays zero).
         let a = &mut self.a;
-        let mut hnorm = 0.0f64;
         for i in 0..m {
-            for j in 0..m {
-                let v = if j + 1 < i { 0.0 } else { h[(i, j)] };
-                hnorm = hnorm.max(v.abs());
-                a[i * m + j] = C64::new(v, 0.0) - if i == j { theta } else { C64::new(0.0, 0.0) };
+            let lo = i.saturating_sub(1);
+            for j in lo..m {
+                a[i * m + j] = C64::new(self.h[i * m + j], 0.0);
             }
+            a[i * m + i] -= theta;
         }
+        let hnorm = self.hnorm;
         let tiny = f64::EPSILON * hnorm.max(theta.norm()).max(f64::MIN_POSITIVE);
         // Eliminate the sub-diagonal, pivoting between rows k and k + 1: P(H − θI) = L U.
         // Inverse iteration solves U x = b directly (the L factor only mixes b).
