@@ -81,11 +81,12 @@ fn benches(c: &mut Criterion) {
 /// (12 modes), a 31-speed Campbell diagram over 0–1000 rad/s (8 modes), a 301-frequency
 /// unbalance response over 0–1000 rad/s.
 ///
-/// Measured 2026-12-12 on the shared 2-core machine (load ≈ 2–5; ×2–4 slower at load 8):
-/// import 2.0 ms, modal 8.6 ms, Campbell tracks 153 ms (2 threads; 268 ms on one), Campbell
-/// with critical speeds ≈ 0.5 s, unbalance 72 ms. ROSS on the same model (ross_reference.md):
-/// ≈ 3 s per modal run, 5.0 s per 31-speed Campbell, 12.3 s per 301-frequency unbalance at
-/// its least loaded (2.3.0); ROSS 3.0.0's run: 5.8 s, 82.8 s, 181.7 s.
+/// Measured 2026-12-12 on the shared 2-core machine (load ≈ 2): import 2.4 ms, modal 1.6 ms,
+/// Campbell tracks 66 ms (2 threads, the second core mostly busy with other builds; 42 ms when
+/// it was free; 65 ms on one), Campbell with critical speeds 89 ms, threshold over 31 speeds
+/// 46 ms, unbalance 63 ms (before the Arnoldi rework: modal 8.6 ms, tracks 153 / 268 ms). ROSS on the same model (ross_reference.md): ≈ 3 s per modal run,
+/// 5.0 s per 31-speed Campbell, 12.3 s per 301-frequency unbalance at its least loaded
+/// (2.3.0); ROSS 3.0.0's run: 5.8 s, 82.8 s, 181.7 s.
 fn ross_compressor(c: &mut Criterion) {
     whirl::linalg::init_single_threaded();
     let path = concat!(

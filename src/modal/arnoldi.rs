@@ -3,7 +3,10 @@
 //! with one sparse LU of K + σC + σ²M (factored once; its symbolic analysis follows the
 //! non-zeros of the three matrices):
 //!
-//! (A − σI) y = x ⇔ (K + σC + σ²M) y₁ = −M x₂ − (C + σM) x₁,  y₂ = x₁ + σ y₁.
+//! (A − σI) y = x ⇔ (K + σC + σ²M) y₁ = −M x₂ − (C + σM) x₁,  y₂ = x₁ + σ y₁,
+//!
+//! iterated on the balanced state (q, q̇ / s), s = √(tr K / tr M), so that the velocity part
+//! (≈ |λ| times the displacement) does not dominate the Ritz residual.
 //!
 //! The basis is one contiguous column-major block, orthogonalised by classical Gram–Schmidt
 //! with the DGKS correction (Daniel, Gragg, Kaufman & Stewart 1976: a second pass when the
