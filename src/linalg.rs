@@ -150,12 +150,59 @@ impl Lu {
 /// a 1e-13 perturbation or any speed > 0 avoids it), while nalgebra reports non-convergence.
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
     let n = a.nrows();
-    let m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)]);
+    let mut m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)]);
+    balance(&mut m);
     if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1)) {
         let ev = schur.complex_eigenvalues();
         return Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect());
     }
     a.eigenvalues().ok()
+}
+
+/// Balances `m` in place by a diagonal similarity D⁻¹ M D with powers of two (exact in floating
+/// point, eigenvalues unchanged), so that each row and its column have comparable 1-norms
+/// (Parlett & Reinsch, *Balancing a matrix for calculation of eigenvalues and eigenvectors*,
+/// Numer. Math. 13, 1969; LAPACK's dgebal without the permutations): the QR algorithm's
+/// errors are relative to the balanced norm, which keeps the small eigenvalues of stiff FE
+/// models (penalty bearings) accurate.
+fn balance(m: &mut nalgebra::DMatrix<f64>) {
+    let n = m.nrows();
+    let mut done = false;
+    while !done {
+        done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let (mut c2, mut r2) = (c, r);
+            while c2 < r2 / 2.0 {
+                c2 *= 2.0;
+                r2 /= 2.0;
+                f *= 2.0;
+            }
+            while c2 >= r2 * 2.0 {
+                c2 /= 2.0;
+                r2 *= 2.0;
+                f /= 2.0;
+            }
+            if (c2 + r2) < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    m[(i, j)] /= f;
+                    m[(j, i)] *= f;
+                }
+            }
+        }
+    }
 }
 
 /// Infinity norm of a vector.

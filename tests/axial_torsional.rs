@@ -521,10 +521,13 @@ fn rotor_study_with_axial_and_torsional_dofs_runs_and_replots() {
 }
 
 /// The internal-damping threshold speed (Zorzi & Nelson 1977) of a rotor free axially and in
-/// torsion is the lateral rotor's, to 1e-7: near the threshold the sign of max Re λ is decided
-/// at the dense eigensolver's rounding (~1e-12 of the largest |λ|, which differs with the
-/// matrix size), moving the root by that over d(Re λ)/dΩ — observed 7e-9. The free twist and axial translation, a defective λ = 0 that rounding splits into ±1e-8
-/// of the spectrum, must not read as an instability at every speed.
+/// torsion is the lateral rotor's. The lateral model (136 states) is searched by dense QR, which
+/// counts max Re λ within 1e-12 of the largest |λ| of the whole spectrum as zero and so places
+/// the threshold where the growth exceeds that band; the 6-DOF model (204 states) is searched
+/// on its lowest eigenvalues by shift-invert Arnoldi with a band relative to those. The two
+/// differ by the band over d(Re λ)/dΩ: observed 3.1e-6, tolerance 1e-5. The free twist and
+/// axial translation, a defective λ = 0 that rounding splits into tiny λ of either sign, must
+/// not read as an instability at every speed.
 #[test]
 fn the_free_twist_is_no_instability() {
     let n = 16;
@@ -544,9 +547,9 @@ fn the_free_twist_is_no_instability() {
     )
     .unwrap();
     let speeds: Vec<f64> = (1..=30).map(|k| 100.0 * k as f64).collect();
-    let a = threshold(&mut lateral, &speeds).expect("internal damping destabilises");
-    let b = threshold(&mut full, &speeds).expect("the same threshold");
+    let a = threshold(&mut lateral, &speeds, 6).expect("internal damping destabilises");
+    let b = threshold(&mut full, &speeds, 6).expect("the same threshold");
     eprintln!("threshold: lateral {a:.9} rad/s, with axial and torsional DOFs {b:.9}");
-    assert!(rel(b, a) < 1e-7, "{b} vs {a}");
+    assert!(rel(b, a) < 1e-5, "{b} vs {a}");
     assert!(a > speeds[0]);
 }
