@@ -141,12 +141,19 @@ fn track_inner(
                 .collect::<Vec<_>>()
         })
         .collect();
-    let mut all = all.into_iter().rev();
-    let mut first = all.next().expect("at least one speed")?;
+    let per_speed = all.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(follow(per_speed, count))
+}
+
+/// Tracks `count` modes through the candidate modes of each speed (`per_speed[k]`, lowest
+/// first, in speed order): from the last speed down, matched by [`assign`], then numbered by
+/// damped frequency at the first speed (backward before forward on a tie).
+pub(crate) fn follow(per_speed: Vec<Vec<Mode>>, count: usize) -> Vec<Vec<Mode>> {
+    let mut all = per_speed.into_iter().rev();
+    let mut first = all.next().unwrap_or_default();
     first.truncate(count);
     let mut tracks: Vec<Vec<Mode>> = first.into_iter().map(|m| vec![m]).collect();
     for cand in all {
-        let cand = cand?;
         let prev: Vec<&Mode> = tracks
             .iter()
             .map(|t| t.last().expect("non-empty"))
@@ -166,7 +173,7 @@ fn track_inner(
         let (ka, kb) = (key(&a[0]), key(&b[0]));
         ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
     });
-    Ok(tracks)
+    tracks
 }
 
 /// Greedy assignment of candidates to previous modes by decreasing MAC (ties by frequency).
@@ -206,18 +213,28 @@ pub fn campbell(rotor: &mut Rotor, speeds: &[f64], options: &CampbellOptions) ->
         threshold_speed: None,
     };
     match track(rotor, speeds, options.modes) {
-        Ok(tracks) => {
-            let (numbers, _) = numbering(&tracks);
-            result.points = rows(speeds, &tracks);
-            let mut crit = critical_speeds(rotor, speeds, &tracks, &options.orders);
-            for c in &mut crit {
-                c.mode = crossing_number(speeds, &tracks, &numbers, c);
-            }
-            result.critical_speeds = crit;
-        }
+        Ok(tracks) => diagram_into(&mut result, rotor, &tracks, &options.orders),
         Err((at, _)) => result.status = Status::NonFinite { at },
     }
     result
+}
+
+/// Fills `result` (its `speeds` set) from `tracks`: the numbered rows and the critical
+/// speeds, refined on `rotor`.
+pub(crate) fn diagram_into(
+    result: &mut CampbellResult,
+    rotor: &mut Rotor,
+    tracks: &[Vec<Mode>],
+    orders: &[f64],
+) {
+    let speeds = &result.speeds;
+    let (numbers, _) = numbering(tracks);
+    let mut crit = critical_speeds(rotor, speeds, tracks, orders);
+    for c in &mut crit {
+        c.mode = crossing_number(speeds, tracks, &numbers, c);
+    }
+    result.points = rows(speeds, tracks);
+    result.critical_speeds = crit;
 }
 
 /// The mode number of a critical speed found on tracking slot `c.mode`: the slot's number

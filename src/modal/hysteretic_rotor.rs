@@ -12,10 +12,9 @@
 //! whose loss exceeds the external damping it is the forward critical speed, where the loss
 //! term of the forward mode changes sign (ν = ω − Ω passes zero).
 
-use super::campbell::{assign, rows, CampbellOptions, CampbellResult};
-use super::critical_speeds::critical_speeds;
+use super::campbell::{diagram_into, follow, rows, CampbellOptions, CampbellResult};
 use super::hysteretic::{hysteretic_modes_of, HystereticOptions, HystereticProblem};
-use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode, Whirl, SCHEMA_VERSION};
+use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode, SCHEMA_VERSION};
 use crate::fe::{Dof, Rotor};
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
@@ -93,7 +92,7 @@ pub fn lossy_modal(rotor: &Rotor, loss: &[f64], speed: f64, options: &ModalOptio
 }
 
 /// `count` hysteretic modes tracked over `speeds` (`tracks[t][k]` is mode t at `speeds[k]`),
-/// solved in parallel and tracked from the highest speed down as [`super::campbell::track`];
+/// solved in parallel and followed from the highest speed down as in [`super::campbell::track`];
 /// the status notes the first speed at which a fixed point did not converge.
 #[allow(clippy::type_complexity)]
 pub fn lossy_track(
@@ -116,29 +115,7 @@ pub fn lossy_track(
         }
         per_speed.push(m);
     }
-    let mut it = per_speed.into_iter().rev();
-    let mut first = it.next().unwrap_or_default();
-    first.truncate(count);
-    let mut tracks: Vec<Vec<Mode>> = first.into_iter().map(|m| vec![m]).collect();
-    for cand in it {
-        let prev: Vec<&Mode> = tracks.iter().filter_map(|t| t.last()).collect();
-        let picks = assign(&prev, &cand);
-        let mut cand: Vec<Option<Mode>> = cand.into_iter().map(Some).collect();
-        for (t, p) in picks.into_iter().enumerate() {
-            match cand.get_mut(p).and_then(Option::take) {
-                Some(m) => tracks[t].push(m),
-                None => return Err((speeds[0], ModalError::NoConvergence)),
-            }
-        }
-    }
-    for t in &mut tracks {
-        t.reverse();
-    }
-    tracks.sort_by(|a, b| {
-        let key = |m: &Mode| (m.damped_frequency, m.whirl != Whirl::Backward);
-        let (ka, kb) = (key(&a[0]), key(&b[0]));
-        ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-    });
+    let tracks = follow(per_speed, count);
     Ok((tracks, status))
 }
 
@@ -166,9 +143,7 @@ pub fn lossy_campbell(
     match lossy_track(rotor, loss, speeds, options.modes) {
         Ok((tracks, status)) => {
             result.status = status;
-            result.points = rows(speeds, &tracks);
-            let mut plain = rotor.clone();
-            result.critical_speeds = critical_speeds(&mut plain, speeds, &tracks, &options.orders);
+            diagram_into(&mut result, &mut rotor.clone(), &tracks, &options.orders);
         }
         Err((at, _)) => result.status = Status::NonFinite { at },
     }
