@@ -967,3 +967,58 @@ fn stability_of_an_isotropic_rotor_at_rest_returns() {
         assert!(d < 1e-8 * l.norm(), "{l} not in the spectrum ({d})");
     }
 }
+
+/// Regression: faer 0.24's dense eigendecomposition never returned on this 17-element rotor at
+/// rest (144 states, below the dense limit); `modal::dense_eigenpairs` takes the eigenvalues
+/// from the bounded, balanced QR and each vector by inverse iteration on the pencil.
+/// Reference: the independent shift-invert Arnoldi path (Ritz residuals ≤ 1e-10 |θ|) for the
+/// eigenvalues (1e-9), and every dense pair's residual ‖T(λ)φ‖ ≤ 1e-9 ‖T(λ)‖ ‖φ‖; the double
+/// eigenvalues of the isotropic rotor at rest get two independent vectors (MAC < 1e-6).
+#[test]
+fn dense_modes_of_an_isotropic_rotor_at_rest_return() {
+    use whirl::linalg::C64;
+    use whirl::modal::modal::{arnoldi_modes, dense_eigenpairs, mac};
+    let steel = Material {
+        density: 7810.0,
+        youngs_modulus: 211e9,
+        shear_modulus: 81.2e9,
+    };
+    let ne = 17;
+    let el = ShaftElement::new(1.0 / ne as f64, 0.02, 0.0, steel);
+    let b = |n| Bearing::constant(n, [1e7, 0.0, 0.0, 1e7], [1e3, 0.0, 0.0, 1e3]);
+    let mut r = Rotor::new(
+        vec![el; ne],
+        vec![
+            Disk::new(0, 20.0, 0.1, 0.05),
+            Disk::new(ne, 20.0, 0.1, 0.05),
+        ],
+        vec![b(0), b(ne)],
+    )
+    .unwrap();
+    r.set_speed(0.0);
+    let (m, c, k) = (r.mass(), r.damping(), r.stiffness());
+    let dense = dense_eigenpairs(m, c, k, 6).unwrap();
+    let fast = arnoldi_modes(&r, 6).unwrap();
+    for ((l, phi), (la, _)) in dense.iter().zip(&fast) {
+        assert!((*l - *la).norm() < 1e-9 * la.norm(), "{l} vs {la}");
+        let n = phi.len();
+        let (mut res, mut tn, mut pn) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..n {
+            let mut row = C64::new(0.0, 0.0);
+            for j in 0..n {
+                let t = C64::new(k[(i, j)], 0.0) + *l * c[(i, j)] + *l * *l * m[(i, j)];
+                tn = tn.max(t.norm());
+                row += t * phi[j];
+            }
+            res = res.max(row.norm());
+            pn = pn.max(phi[i].norm());
+        }
+        assert!(res <= 1e-9 * tn * pn, "residual {res:e} of {l}");
+    }
+    for pair in dense.chunks(2) {
+        assert!(
+            mac(&pair[0].1, &pair[1].1) < 1e-6,
+            "a double eigenvalue, two vectors"
+        );
+    }
+}

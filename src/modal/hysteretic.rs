@@ -53,7 +53,7 @@
 //! m s² + c_e s + k(1 + i η_h sgn ν) = 0) Re λ = −(c_e + k η_h sgn ν / ω)/(2m) on the forward
 //! mode, so Ω_th = ω_n = √(k/m) when η_h > c_e/(m ω_n) = 2ζ_e, otherwise there is none.
 
-use super::modal::{mac, state_matrix_of, ModalError};
+use super::modal::{dense_eigenpairs, mac, ModalError};
 use crate::fe::rotor::{Dof, Rotor};
 
 /// Lateral DOFs per node `[x, y, θx, θy]`: the numbering of [`HystereticProblem::dofs`].
@@ -361,23 +361,6 @@ fn complex_eigenpairs(
         .collect())
 }
 
-/// As [`complex_eigenpairs`] for a real problem (the real dense eigensolver).
-fn real_eigenpairs(
-    mass: &Mat<f64>,
-    damping: &Mat<f64>,
-    stiffness: &Mat<f64>,
-) -> Result<Vec<(C64, Vec<C64>)>, ModalError> {
-    let n = mass.nrows();
-    let a = state_matrix_of(mass, damping, stiffness)?;
-    let evd = a.eigen().map_err(|_| ModalError::NoConvergence)?;
-    let (ev, u) = (evd.S(), evd.U());
-    let scale = (0..2 * n).fold(0.0f64, |m, i| m.max(ev[i].norm()));
-    Ok((0..2 * n)
-        .filter(|&i| ev[i].im > 1e-9 * scale.max(1.0))
-        .map(|i| (ev[i], (0..n).map(|r| u[(r, i)]).collect()))
-        .collect())
-}
-
 /// The eigenpair of M s² + C s + (K_re + i K_im) nearest the start (λ₀, φ₀) by Newton's method
 /// on the bordered system [T(λ), T'(λ)φ; φ₀ᴴ, 0] [Δφ; Δλ] = −[T(λ)φ; φ₀ᴴφ − 1] (Ruhe, *Algorithms
 /// for the nonlinear eigenvalue problem*, SIAM J. Numer. Anal. 10, 1973), T(λ) = M λ² + C λ + K:
@@ -479,12 +462,18 @@ pub fn hysteretic_modes_of(
     options: &HystereticOptions,
 ) -> Result<Vec<HystereticMode>, ModalError> {
     let p = problem;
-    let mut start = real_eigenpairs(&p.mass, &p.damping, &p.stiffness)?;
+    // One more than asked for, so a degenerate partner of the last one is split with it.
+    let mut start = dense_eigenpairs(&p.mass, &p.damping, &p.stiffness, options.modes + 1)?;
     start.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
     p.split_degenerate(&mut start);
     start.truncate(options.modes);
     let undamped = if options.sign_from == SignFrom::Undamped {
-        Some(real_eigenpairs(&p.mass, &p.undamped.0, &p.undamped.1)?)
+        Some(dense_eigenpairs(
+            &p.mass,
+            &p.undamped.0,
+            &p.undamped.1,
+            options.modes + 4,
+        )?)
     } else {
         None
     };

@@ -283,26 +283,101 @@ fn lowest_modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, Moda
     dense_modes(rotor, options)
 }
 
-/// [`modes`] from the full dense eigendecomposition of the state matrix.
+/// [`modes`] from the dense spectrum of the state matrix ([`dense_eigenpairs`]).
 pub fn dense_modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalError> {
-    let n = rotor.ndof();
-    let a = state_matrix(rotor)?;
-    let evd = a.eigen().map_err(|_| ModalError::NoConvergence)?;
-    let s = evd.S();
-    let u = evd.U();
-    let scale = (0..2 * n).fold(0.0f64, |m, i| m.max(s[i].norm()));
-    let mut idx: Vec<usize> = (0..2 * n)
-        .filter(|&i| s[i].im > 1e-9 * scale.max(1.0))
-        .collect();
-    idx.sort_by(|&i, &j| s[i].norm().total_cmp(&s[j].norm()));
-    idx.truncate(options.modes);
-    Ok(idx
+    Ok(dense_eigenpairs(
+        rotor.mass(),
+        rotor.damping(),
+        rotor.stiffness(),
+        options.modes,
+    )?
+    .into_iter()
+    .map(|(l, shape)| mode(rotor, l, shape))
+    .collect())
+}
+
+/// The `count` eigenpairs (λ, displacement part of the eigenvector) of M q̈ + C q̇ + K q = 0
+/// with Im λ > 0 nearest zero: every eigenvalue of the balanced state matrix
+/// ([`crate::linalg::eigenvalues`], an iteration that cannot hang), then each wanted vector by
+/// inverse iteration on the n × n pencil T(λ) = K + λC + λ²M (one complex LU, two solves).
+/// Exactly repeated eigenvalues (an isotropic rotor at rest) get independent vectors,
+/// orthogonalised within the cluster. (faer 0.24's dense eigendecomposition, used before,
+/// never returned on some such rotors, e.g. 17 elements with end disks at rest.)
+pub fn dense_eigenpairs(
+    mass: &Mat<f64>,
+    damping: &Mat<f64>,
+    stiffness: &Mat<f64>,
+    count: usize,
+) -> Result<Vec<(C64, Vec<C64>)>, ModalError> {
+    let a = state_matrix_of(mass, damping, stiffness)?;
+    let ev = crate::linalg::eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
+    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+    let mut wanted: Vec<C64> = ev
         .into_iter()
-        .map(|i| {
-            let shape: Vec<C64> = (0..n).map(|r| u[(r, i)]).collect();
-            mode(rotor, s[i], shape)
+        .filter(|z| z.im > 1e-9 * scale.max(1.0))
+        .collect();
+    wanted.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    wanted.truncate(count);
+    let mut out: Vec<(C64, Vec<C64>)> = Vec::with_capacity(wanted.len());
+    for (k, &lambda) in wanted.iter().enumerate() {
+        let cluster: Vec<usize> = (0..k)
+            .filter(|&p| (wanted[p] - lambda).norm() <= 1e-9 * lambda.norm())
+            .collect();
+        let shape = inverse_iteration(mass, damping, stiffness, lambda, cluster.len(), |x| {
+            for &p in &cluster {
+                let v = &out[p].1;
+                let d: C64 = v.iter().zip(x.iter()).map(|(a, b)| a.conj() * b).sum();
+                x.iter_mut().zip(v).for_each(|(a, b)| *a -= d * b);
+            }
         })
-        .collect())
+        .ok_or(ModalError::NoConvergence)?;
+        out.push((lambda, shape));
+    }
+    Ok(out)
+}
+
+/// A unit null vector of T(λ) = K + λC + λ²M by two steps of inverse iteration from the
+/// `seed`-th start vector, `project` applied after each solve (deflation of a cluster); a
+/// relative shift of 1e-14 is tried if T(λ) is singular to the last bit.
+fn inverse_iteration(
+    mass: &Mat<f64>,
+    damping: &Mat<f64>,
+    stiffness: &Mat<f64>,
+    lambda: C64,
+    seed: usize,
+    project: impl Fn(&mut [C64]),
+) -> Option<Vec<C64>> {
+    let n = mass.nrows();
+    for shift in [0.0, 1e-14, 1e-12] {
+        let l = lambda * (1.0 + shift);
+        let t = Mat::<C64>::from_fn(n, n, |i, j| {
+            C64::new(stiffness[(i, j)], 0.0) + l * damping[(i, j)] + l * l * mass[(i, j)]
+        });
+        let lu = t.partial_piv_lu();
+        let f = seed as f64 + 1.0;
+        let mut x = Mat::<C64>::from_fn(n, 1, |i, _| {
+            let i = i as f64;
+            C64::new(1.0 + 0.5 * (0.7 * i + f).sin(), 0.3 * (1.3 * i * f).cos())
+        });
+        let mut ok = true;
+        for _ in 0..2 {
+            x = lu.solve(&x);
+            let mut v: Vec<C64> = (0..n).map(|i| x[(i, 0)]).collect();
+            project(&mut v);
+            let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                ok = false;
+                break;
+            }
+            for (i, z) in v.iter().enumerate() {
+                x[(i, 0)] = *z * (1.0 / norm);
+            }
+        }
+        if ok {
+            return Some((0..n).map(|i| x[(i, 0)]).collect());
+        }
+    }
+    None
 }
 
 /// The `count` eigenpairs (λ, displacement part of the eigenvector) with Im λ > 0 nearest
