@@ -184,7 +184,8 @@ impl Figure for ModalFigure<'_> {
                 "mode {k}: {:.2} Hz, {}, δ = {:.3}",
                 m.damped_frequency * HZ,
                 m.whirl.label(),
-                m.log_dec
+                // No "-0.000" for an undamped mode's rounding.
+                if m.log_dec.abs() < 5e-4 { 0.0 } else { m.log_dec }
             );
             let style = c.stroke_width(style::LINE_WIDTH);
             let anno = if m.whirl == Whirl::Backward {
