@@ -36,6 +36,27 @@ const STEEL: Material = Material {
 };
 const PI: f64 = std::f64::consts::PI;
 
+/// The same rotor with lateral DOFs only and with every DOF (`axial` bearings on the latter).
+fn lateral_and_full(
+    elements: Vec<ShaftElement>,
+    disks: Vec<Disk>,
+    bearings: Vec<Bearing>,
+    axial: Vec<AxialBearing>,
+) -> (Rotor, Rotor) {
+    let elements: Vec<_> = elements.into_iter().enumerate().collect();
+    let lateral =
+        Rotor::with_element_nodes(elements.clone(), disks.clone(), bearings.clone()).unwrap();
+    let full = Rotor::with_dofs(
+        elements,
+        disks,
+        bearings,
+        axial,
+        DofSet::LateralAxialTorsional,
+    )
+    .unwrap();
+    (lateral, full)
+}
+
 /// A uniform rod of length `l` [m] and diameter `d` [m] in `n` elements with every DOF.
 fn rod(n: usize, l: f64, d: f64, disks: Vec<Disk>, axial: Vec<AxialBearing>) -> Rotor {
     let el = ShaftElement::new(l / n as f64, d, 0.0, STEEL);
@@ -246,17 +267,7 @@ fn modal_classifies_axial_and_torsional_modes_and_keeps_the_lateral_ones() {
         Disk::new(20, 12.0, 0.25, 0.13),
     ];
     let b = |node| Bearing::constant(node, [5e7, 0.0, 0.0, 4e7], [2e3, 0.0, 0.0, 2e3]);
-    let elements: Vec<_> = vec![el; n].into_iter().enumerate().collect();
-    let mut lateral =
-        Rotor::with_element_nodes(elements.clone(), disks.clone(), vec![b(0), b(n)]).unwrap();
-    let mut full = Rotor::with_dofs(
-        elements,
-        disks,
-        vec![b(0), b(n)],
-        vec![],
-        DofSet::LateralAxialTorsional,
-    )
-    .unwrap();
+    let (mut lateral, mut full) = lateral_and_full(vec![el; n], disks, vec![b(0), b(n)], vec![]);
     assert_eq!(full.ndof(), 6 * (n + 1));
     assert_eq!(full.dof_labels()[4..6], ["node0.z", "node0.theta_z"]);
     let axial = block_frequencies(&full, Dof::Z, None);
@@ -387,17 +398,12 @@ fn unbalance_and_hysteretic_results_do_not_depend_on_the_option() {
     let el = ShaftElement::new(0.1, 0.05, 0.0, STEEL);
     let disks = vec![Disk::from_geometry(6, &STEEL, 0.05, 0.25, 0.05)];
     let b = |node| Bearing::constant(node, [2e7, 1e6, -1e6, 1.5e7], [1e3, 0.0, 0.0, 1e3]);
-    let elements: Vec<_> = vec![el; n].into_iter().enumerate().collect();
-    let lateral =
-        Rotor::with_element_nodes(elements.clone(), disks.clone(), vec![b(0), b(n)]).unwrap();
-    let full = Rotor::with_dofs(
-        elements,
+    let (lateral, full) = lateral_and_full(
+        vec![el; n],
         disks,
         vec![b(0), b(n)],
         vec![AxialBearing::constant(0, 1e8, 1e3)],
-        DofSet::LateralAxialTorsional,
-    )
-    .unwrap();
+    );
     let u = [Unbalance {
         node: 6,
         magnitude: 1e-4,
@@ -473,20 +479,7 @@ fn bad_dofs_input_is_rejected_with_position() {
         ),
     ];
     support::assert_rejected(&cases);
-    let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("good.toml");
-    std::fs::write(&file, &good).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .arg("check")
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    support::assert_accepted(&good);
 }
 
 /// A `kind = "rotor"` study with every DOF and an axial bearing runs from `whirl run` (modal,
@@ -535,17 +528,7 @@ fn the_free_twist_is_no_instability() {
     el.internal_damping = 2e-4;
     let disks = vec![Disk::new(8, 20.0, 0.2, 0.1)];
     let b = |node| Bearing::constant(node, [2e7, 0.0, 0.0, 1.5e7], [200.0, 0.0, 0.0, 200.0]);
-    let elements: Vec<_> = vec![el; n].into_iter().enumerate().collect();
-    let mut lateral =
-        Rotor::with_element_nodes(elements.clone(), disks.clone(), vec![b(0), b(n)]).unwrap();
-    let mut full = Rotor::with_dofs(
-        elements,
-        disks,
-        vec![b(0), b(n)],
-        vec![],
-        DofSet::LateralAxialTorsional,
-    )
-    .unwrap();
+    let (mut lateral, mut full) = lateral_and_full(vec![el; n], disks, vec![b(0), b(n)], vec![]);
     let speeds: Vec<f64> = (1..=30).map(|k| 100.0 * k as f64).collect();
     let a = threshold(&mut lateral, &speeds, 6).expect("internal damping destabilises");
     let b = threshold(&mut full, &speeds, 6).expect("the same threshold");

@@ -386,17 +386,7 @@ fn bad_rotor_input_is_rejected_with_position() {
         .map(|(text, line, col, expect)| (text, format!("{line}:{col}"), expect))
         .collect();
     support::assert_rejected(&cases);
-    // The good file passes `check`.
-    let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("good.toml");
-    std::fs::write(&file, &good).unwrap();
-    let out = whirl().arg("check").arg(&file).output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    support::assert_accepted(&good);
 }
 
 /// The rotor studies list their kinds, report critical speeds and the threshold speed, and

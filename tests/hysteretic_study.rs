@@ -126,4 +126,7 @@ fn bad_loss_factors_are_rejected_at_their_key() {
             "hysteretic loss acts on bending only",
         ),
     ]);
+    support::assert_accepted(&study(
+        "{ length = 0.5, outer_diameter = 0.05, loss_factor = 0.01 }",
+    ));
 }

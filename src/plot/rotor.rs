@@ -185,7 +185,11 @@ impl Figure for ModalFigure<'_> {
                 m.damped_frequency * HZ,
                 m.whirl.label(),
                 // No "-0.000" for an undamped mode's rounding.
-                if m.log_dec.abs() < 5e-4 { 0.0 } else { m.log_dec }
+                if m.log_dec.abs() < 5e-4 {
+                    0.0
+                } else {
+                    m.log_dec
+                }
             );
             let style = c.stroke_width(style::LINE_WIDTH);
             let anno = if m.whirl == Whirl::Backward {

@@ -65,3 +65,23 @@ pub fn assert_replots(json: &std::path::Path) {
         String::from_utf8_lossy(&plot.stderr)
     );
 }
+
+/// `whirl check` accepts the study text `good` (exit 0). (Not every test crate that includes
+/// this module checks a good study.)
+#[allow(dead_code)]
+pub fn assert_accepted(good: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("good.toml");
+    std::fs::write(&file, good).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .arg("check")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
