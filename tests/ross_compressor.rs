@@ -513,24 +513,6 @@ fn unsupported_ross_elements_are_rejected_at_their_key() {
         ("ShaftElement_ShaftElement 2", "torque", "10.0", "torque"),
         (
             "ShaftElement_ShaftElement 5",
-            "alpha",
-            "0.5",
-            "proportional damping",
-        ),
-        (
-            "ShaftElement_ShaftElement 5",
-            "beta",
-            "1e-5",
-            "proportional damping",
-        ),
-        (
-            "ShaftElement_ShaftElement 5",
-            "axial_force",
-            "1000.0",
-            "axial force",
-        ),
-        (
-            "ShaftElement_ShaftElement 5",
             "shear_method_calc",
             "\"hutchinson\"",
             "cowper",

@@ -98,7 +98,7 @@ impl Sink for Triplets {
 }
 
 /// The global matrices of a rotor at one speed in compressed sparse column form: M, the full
-/// damping C_b(Ω) + C_i + Ω G and the full stiffness K + K_geo + K_b(Ω) + Ω K_c. The pattern
+/// damping C_b(Ω) + C_i + C_p + Ω G and the full stiffness K + K_geo + K_b(Ω) + Ω K_c. The pattern
 /// does not depend on the speed (bearing coefficients and the Ω terms keep their entries
 /// when zero), so one symbolic factorisation serves a whole sweep.
 #[derive(Clone, Debug)]

@@ -4,7 +4,10 @@
 //! assembled rotor as a [`SecondOrderSystem`] with the spin speed `speed` [rad/s] as its
 //! parameter:
 //!
-//! M q̈ + (C_b(Ω) + C_i + Ω G) q̇ + (K + K_geo + K_b(Ω) + Ω K_c) q = f(t).
+//! M q̈ + (C_b(Ω) + C_i + C_p + Ω G) q̇ + (K + K_geo + K_b(Ω) + Ω K_c) q = f(t),
+//!
+//! with C_i the internal damping's fixed-frame part and C_p = Σ (α M_e + β K_e) the shafts'
+//! stationary proportional damping.
 //!
 //! The axial (z) and torsional (θz) DOFs are uncoupled from the lateral ones and from each
 //! other in this linear model (as in ROSS 3.0.0): no gyroscopic, bearing cross or torque
@@ -155,6 +158,7 @@ struct Parts<S> {
     /// Shaft bending (and axial, torsional) stiffness plus geometric stiffness.
     stiffness: S,
     gyroscopic: S,
+    /// Speed-independent shaft damping: internal η K and proportional α M + β K.
     internal_damping: S,
     circulatory: S,
 }
@@ -183,15 +187,23 @@ fn assemble<S: Sink>(
             add8(&mut ci, per_node, e, &el.internal_damping_matrix());
             add8(&mut kc, per_node, e, &el.circulatory());
         }
+        // Stationary proportional damping α M_e + β K_e: fixed-frame C, no circulatory term.
+        let proportional = el.has_proportional_damping();
+        if proportional {
+            add8(&mut ci, per_node, e, &el.proportional_damping_matrix());
+        }
         if dofs == DofSet::LateralAxialTorsional {
-            let (ka, kt) = (el.axial_stiffness(), el.torsional_stiffness());
-            add2(&mut mass, per_node, e, z, &el.axial_mass());
+            let (ma, ka) = (el.axial_mass(), el.axial_stiffness());
+            let (mt, kt) = (el.torsional_mass(), el.torsional_stiffness());
+            add2(&mut mass, per_node, e, z, &ma);
             add2(&mut k, per_node, e, z, &ka);
-            add2(&mut mass, per_node, e, tz, &el.torsional_mass());
+            add2(&mut mass, per_node, e, tz, &mt);
             add2(&mut k, per_node, e, tz, &kt);
-            if el.internal_damping != 0.0 {
-                add2(&mut ci, per_node, e, z, &(ka * el.internal_damping));
-                add2(&mut ci, per_node, e, tz, &(kt * el.internal_damping));
+            let eta = el.internal_damping;
+            if eta != 0.0 || proportional {
+                let (a, b) = (el.alpha, el.beta + eta);
+                add2(&mut ci, per_node, e, z, &(ma * a + ka * b));
+                add2(&mut ci, per_node, e, tz, &(mt * a + kt * b));
             }
         }
     }
@@ -440,7 +452,7 @@ impl Rotor {
         self.stiffness_now = k;
     }
 
-    /// The full damping C_b(Ω) + C_i + Ω G and stiffness K + K_b(Ω) + Ω K_c at `speed`.
+    /// The full damping C_b(Ω) + C_i + C_p + Ω G and stiffness K + K_b(Ω) + Ω K_c at `speed`.
     pub fn matrices_at(&self, speed: f64) -> (Mat<f64>, Mat<f64>) {
         let n = self.mass.nrows();
         let mut c = Mat::from_fn(n, n, |i, j| {
@@ -521,7 +533,7 @@ impl SecondOrderSystem for Rotor {
     fn mass(&self) -> &Mat<f64> {
         &self.mass
     }
-    /// C_b(Ω) + C_i + Ω G at the current speed.
+    /// C_b(Ω) + C_i + C_p + Ω G at the current speed.
     fn damping(&self) -> &Mat<f64> {
         &self.damping_now
     }

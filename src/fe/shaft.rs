@@ -17,10 +17,26 @@
 //! κ = 6 (1 + ν)(1 + m²)² / [(7 + 6ν)(1 + m²)² + (20 + 12ν) m²], m = d_i / d_o,
 //! with ν = E / (2G) − 1.
 //!
-//! The axial force P [N] (tension positive) adds the consistent geometric stiffness
-//! P / (30 L) [36, 3L, −36, 3L; 3L, 4L², −3L, −L²; …] per plane (Euler–Bernoulli shape
-//! functions; Przemieniecki 1968), which makes P = −π² E I / L² the buckling load of a pinned
-//! span in the limit of a fine mesh.
+//! The axial force P [N] (tension positive) adds the geometric stiffness P ∫ N'ᵀ N' dz of the
+//! deflection shape functions N, which with Nelson's Timoshenko functions is, per plane,
+//! P / (30 L (1 + φ)²) [k10, 3L, −k10, 3L; 3L, k12, −3L, −k13; −k10, −3L, k10, −3L;
+//! 3L, −k13, −3L, k12], k10 = 36 + 60φ + 30φ², k12 = (4 + 5φ + 2.5φ²) L²,
+//! k13 = (1 + 5φ + 2.5φ²) L² (ROSS 3.0.0's `ShaftElement.K`, the same form; checked against the
+//! quadrature of ∫ N'ᵀ N' in the tests below). With φ = 0 (no shear) it is the Euler–Bernoulli
+//! consistent geometric stiffness P / (30 L) [36, 3L, −36, 3L; 3L, 4L², −3L, −L²; …]
+//! (Przemieniecki 1968), which makes P = −π² E I / L² the buckling load of a pinned span in
+//! the limit of a fine mesh. A tapered element uses its mid-element φ, as ROSS.
+//!
+//! Proportional (Rayleigh) damping α [1/s], β [s] (ROSS `alpha`, `beta`) adds the element
+//! damping C_e = α M_e + β K_e, with M_e the full element mass (translational, rotary, and the
+//! axial and torsional terms when the rotor has those DOFs) and K_e the full stiffness
+//! (bending, geometric, axial, torsional), as ROSS 3.0.0's `ShaftElement.C`. It is
+//! **stationary** damping: it enters C in the fixed frame and has no circulatory term, as if
+//! the damping acted on the absolute velocities (structure, foundation, a damped model of
+//! losses that do not rotate with the shaft). It therefore never destabilises a rotor, unlike
+//! the rotating internal damping below (`internal_damping`), whose fixed-frame form carries the
+//! circulatory Ω η K_c. On a non-rotating, otherwise undamped rotor whose stiffness is the
+//! shafts' (no bearings), C = α M + β K is classical and mode k has ζ_k = α / (2ω_k) + β ω_k / 2.
 //!
 //! Viscous internal damping η [s] acts in the rotating frame as a force −η K ξ̇ on the rotating
 //! coordinates ξ. In the fixed frame it becomes the damping η K and the circulatory stiffness
@@ -59,7 +75,7 @@
 //! on (z1, z2), and the same with the polar moment J_p = π (D⁴ − d⁴) / 32 = 2 I and G on
 //! (θz1, θz2). These are ROSS 3.0.0's axial and torsional terms of its 12 × 12 element
 //! (`ShaftElement.M`, `.K`: consistent, no coupling to the lateral DOFs, no gyroscopic or
-//! shear terms, and only the proportional `alpha M + beta K` damping). A tapered element
+//! shear terms, and the proportional `alpha M + beta K` damping, which whirl adds as well). A tapered element
 //! integrates ∫ ρ A(z) Nᵀ N dz, ∫ E A(z) N'ᵀ N' dz (and J_p) by the same 5-point Gauss
 //! quadrature as its lateral matrices, exact here; ROSS instead takes the mean of the two end
 //! sections, which differs for conical elements by O((Δd / d)²). The viscous internal damping
@@ -137,6 +153,11 @@ pub struct ShaftElement {
     pub axial_force: f64,
     /// Viscous internal damping η [s]: rotating-frame damping η K.
     pub internal_damping: f64,
+    /// Mass-proportional damping factor α [1/s] (ROSS `alpha`): stationary damping α M_e.
+    pub alpha: f64,
+    /// Stiffness-proportional damping factor β [s] (ROSS `beta`): stationary damping β K_e
+    /// (K_e with the geometric stiffness).
+    pub beta: f64,
 }
 
 impl ShaftElement {
@@ -173,6 +194,8 @@ impl ShaftElement {
             effects: ShaftEffects::default(),
             axial_force: 0.0,
             internal_damping: 0.0,
+            alpha: 0.0,
+            beta: 0.0,
         }
     }
 
@@ -460,27 +483,21 @@ impl ShaftElement {
         planes_skew(&(self.plane_quadrature(1.0).1 * 2.0))
     }
 
-    /// Geometric stiffness of one plane for the axial force P.
+    /// Geometric stiffness of one plane for the axial force P: P ∫ N'ᵀ N' dz with the
+    /// Timoshenko shape functions of φ (the Euler–Bernoulli form when φ = 0).
     pub(crate) fn plane_geometric(&self) -> Mat4 {
         let l = self.length;
-        let c = self.axial_force / (30.0 * l);
+        let p = self.phi();
+        let c = self.axial_force / (30.0 * l * (1.0 + p).powi(2));
+        let k10 = 36.0 + 60.0 * p + 30.0 * p * p;
+        let k11 = 3.0 * l;
+        let k12 = (4.0 + 5.0 * p + 2.5 * p * p) * l * l;
+        let k13 = (1.0 + 5.0 * p + 2.5 * p * p) * l * l;
         Mat4::from_row_slice(&[
-            36.0,
-            3.0 * l,
-            -36.0,
-            3.0 * l,
-            3.0 * l,
-            4.0 * l * l,
-            -3.0 * l,
-            -l * l,
-            -36.0,
-            -3.0 * l,
-            36.0,
-            -3.0 * l,
-            3.0 * l,
-            -l * l,
-            -3.0 * l,
-            4.0 * l * l,
+            k10, k11, -k10, k11, //
+            k11, k12, -k11, -k13, //
+            -k10, -k11, k10, -k11, //
+            k11, -k13, -k11, k12,
         ]) * c
     }
 
@@ -514,6 +531,16 @@ impl ShaftElement {
     /// Fixed-frame damping of the internal damping, η K [N·s/m].
     pub fn internal_damping_matrix(&self) -> Mat8 {
         self.stiffness() * self.internal_damping
+    }
+
+    /// Whether the element has proportional damping (α or β non-zero).
+    pub fn has_proportional_damping(&self) -> bool {
+        self.alpha != 0.0 || self.beta != 0.0
+    }
+
+    /// Stationary proportional damping of the lateral DOFs, α M + β (K + K_geo) [N·s/m].
+    pub fn proportional_damping_matrix(&self) -> Mat8 {
+        self.mass() * self.alpha + (self.stiffness() + self.geometric_stiffness()) * self.beta
     }
 
     /// Circulatory stiffness per unit speed, η K_c (multiplied by Ω) [N·s/m].
@@ -640,5 +667,66 @@ mod tests {
         let jsum = t.torsional_mass().sum();
         let exact = 7810.0 * 2.0 * t.second_moment() * 0.3;
         assert!((jsum - exact).abs() < 1e-12 * exact);
+    }
+
+    #[test]
+    fn geometric_stiffness_is_the_integral_of_the_timoshenko_slopes() {
+        // P ∫ N'ᵀ N' dz with Nelson's Timoshenko deflection functions N(ξ; φ) (the `dn` of
+        // `plane_quadrature`), by 5-point Gauss quadrature (exact: degree 4), equals the closed
+        // form ROSS 3.0.0 uses, for a stubby element (φ ≈ 1.7) and a slender one; with shear
+        // off (φ = 0) the closed form is the Euler–Bernoulli P/(30L)[36, 3L, 4L², −L²].
+        for (l, od) in [(0.03, 0.1), (0.3, 0.05)] {
+            let mut e = ShaftElement::new(l, od, 0.01, steel());
+            e.axial_force = -1.7e5;
+            let p = e.phi();
+            let d = 1.0 + p;
+            let mut want = Mat4::zeros();
+            for (&t, &w) in GAUSS_T.iter().zip(&GAUSS_W) {
+                let x = 0.5 * (1.0 + t);
+                let dn = nalgebra::Vector4::new(
+                    (-6.0 * x + 6.0 * x * x - p) / (d * l),
+                    (1.0 - 4.0 * x + 3.0 * x * x + 0.5 * p * (1.0 - 2.0 * x)) / d,
+                    (6.0 * x - 6.0 * x * x + p) / (d * l),
+                    (-2.0 * x + 3.0 * x * x - 0.5 * p * (1.0 - 2.0 * x)) / d,
+                );
+                want += dn * dn.transpose() * (0.5 * w * l * e.axial_force);
+            }
+            let got = e.plane_geometric();
+            assert!((got - want).norm() < 1e-13 * want.norm(), "φ = {p}");
+            e.effects.shear = false;
+            let eb = Mat4::from_row_slice(&[
+                36.0,
+                3.0 * l,
+                -36.0,
+                3.0 * l,
+                3.0 * l,
+                4.0 * l * l,
+                -3.0 * l,
+                -l * l,
+                -36.0,
+                -3.0 * l,
+                36.0,
+                -3.0 * l,
+                3.0 * l,
+                -l * l,
+                -3.0 * l,
+                4.0 * l * l,
+            ]) * (e.axial_force / (30.0 * l));
+            assert!((e.plane_geometric() - eb).norm() < 1e-14 * eb.norm());
+        }
+    }
+
+    #[test]
+    fn proportional_damping_is_alpha_m_plus_beta_k() {
+        let mut e = ShaftElement::tapered(0.2, 0.06, 0.01, 0.05, 0.0, steel());
+        e.axial_force = 3e4;
+        assert!(!e.has_proportional_damping());
+        assert_eq!(e.proportional_damping_matrix(), Mat8::zeros());
+        e.alpha = 2.0;
+        e.beta = 1e-5;
+        let want = e.mass() * 2.0 + (e.stiffness() + e.geometric_stiffness()) * 1e-5;
+        assert!((e.proportional_damping_matrix() - want).norm() <= 1e-15 * want.norm());
+        // Stationary: no circulatory term from α, β.
+        assert_eq!(e.circulatory(), Mat8::zeros());
     }
 }

@@ -111,6 +111,14 @@ pub struct SectionSpec {
     /// modulus E(1 + i η_h sgn ν) in the rotating frame; default 0).
     #[serde(default)]
     pub loss_factor: f64,
+    /// Mass-proportional damping factor α [1/s]: stationary damping α M of each element
+    /// (ROSS `alpha`; default 0).
+    #[serde(default)]
+    pub alpha: f64,
+    /// Stiffness-proportional damping factor β [s]: stationary damping β K of each element
+    /// (ROSS `beta`; default 0).
+    #[serde(default)]
+    pub beta: f64,
     /// `[I₁, I₂]` [m⁴]: an asymmetric section (rotating frame; `stability_map` only).
     pub principal_second_moments: Option<[f64; 2]>,
 }
@@ -428,6 +436,37 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         if s.internal_damping < 0.0 {
             return Err(src.at(&at("internal_damping"), "expected η ≥ 0 [s]"));
         }
+        for (key, v, what) in [
+            (
+                "alpha",
+                s.alpha,
+                "a mass-proportional damping factor α ≥ 0 [1/s]",
+            ),
+            (
+                "beta",
+                s.beta,
+                "a stiffness-proportional damping factor β ≥ 0 [s]",
+            ),
+        ] {
+            finite(src, v, &at(key))?;
+            if v < 0.0 {
+                return Err(src.at(&at(key), format!("expected {what}, found {v}")));
+            }
+            if v > 0.0 && s.principal_second_moments.is_some() {
+                return Err(src.at(
+                    &at(key),
+                    "expected no proportional damping on an asymmetric section \
+                     (`stability_map` has none)",
+                ));
+            }
+            if v > 0.0 && spec.shaft.iter().any(|o| o.loss_factor > 0.0) {
+                return Err(src.at(
+                    &at(key),
+                    "proportional damping (alpha, beta) together with a hysteretic \
+                     `loss_factor` is not supported; expected one of them",
+                ));
+            }
+        }
         finite(src, s.loss_factor, &at("loss_factor"))?;
         if !(0.0..1.0).contains(&s.loss_factor) {
             return Err(src.at(
@@ -505,6 +544,8 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         };
         el.axial_force = s.axial_force;
         el.internal_damping = s.internal_damping;
+        el.alpha = s.alpha;
+        el.beta = s.beta;
         let moments = match s.principal_second_moments {
             Some(m) => {
                 for (k, &v) in m.iter().enumerate() {

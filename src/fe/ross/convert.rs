@@ -36,10 +36,12 @@ fn differs(a: f64, b: f64) -> bool {
 ///   eight tables kxx … cyy over `frequency`, evaluated as ROSS 3.x does: PCHIP between the
 ///   speeds, linear with the end slope outside ([`Coefficient::Pchip`]).
 ///
-/// Tapered elements (`idl ≠ idr` or `odl ≠ odr`) become tapered [`ShaftElement`]s.
+/// Tapered elements (`idl ≠ idr` or `odl ≠ odr`) become tapered [`ShaftElement`]s. A shaft
+/// element's `axial_force` [N] and proportional damping `alpha` [1/s], `beta` [s] (C_e =
+/// α M_e + β K_e, ROSS's `ShaftElement.C`) carry over ([`ShaftElement::axial_force`],
+/// [`ShaftElement::alpha`], [`ShaftElement::beta`]; α, β ≥ 0).
 ///
-/// Rejected (whirl has no equivalent), naming the element and key: shaft `alpha`/`beta`
-/// proportional damping, `axial_force`,
+/// Rejected (whirl has no equivalent), naming the element and key: shaft
 /// `torque`, a shear formula other than Cowper's, rotor-level `[parameters]` damping
 /// (`default_damping_ratio`, `alpha`, `beta`), non-zero bearing mass coefficients
 /// (`mxx … myy`), an `interpolation` other than "pchip", anisotropic point masses (`mx ≠ my`),
@@ -86,6 +88,25 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
     let mut elements = Vec::with_capacity(r.shaft.len());
     for s in &r.shaft {
         let t = s.table.as_str();
+        if s.torque != 0.0 {
+            return Err(fail(
+                t,
+                "torque",
+                format!(
+                    "torque [N m] = {} is not supported by the ROSS import (expected 0)",
+                    s.torque
+                ),
+            ));
+        }
+        for (key, v) in [
+            ("alpha", s.alpha),
+            ("beta", s.beta),
+            ("axial_force", s.axial_force),
+        ] {
+            if !v.is_finite() {
+                return Err(fail(t, key, format!("expected a finite number, found {v}")));
+            }
+        }
         for (key, v, what) in [
             ("alpha", s.alpha, "mass-proportional damping factor α [1/s]"),
             (
@@ -93,14 +114,12 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
                 s.beta,
                 "stiffness-proportional damping factor β [s]",
             ),
-            ("axial_force", s.axial_force, "axial force [N]"),
-            ("torque", s.torque, "torque [N m]"),
         ] {
-            if v != 0.0 {
+            if v < 0.0 {
                 return Err(fail(
                     t,
                     key,
-                    format!("{what} = {v} is not supported by the ROSS import (expected 0)"),
+                    format!("{what} = {v} is negative (expected ≥ 0)"),
                 ));
             }
         }
@@ -144,6 +163,9 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
             rotary_inertia: s.rotary_inertia,
             gyroscopic: s.gyroscopic,
         };
+        el.axial_force = s.axial_force;
+        el.alpha = s.alpha;
+        el.beta = s.beta;
         elements.push((s.n, el));
     }
     let mut disks: Vec<Disk> = r
@@ -171,7 +193,8 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
             return Err(fail(
                 &pm.table,
                 "",
-                "a ROSS point mass with axial DOFs: its axial mass `mz` is not in the file                  (expected dofs = \"lateral\")"
+                "a ROSS point mass with axial DOFs: its axial mass `mz` is not in the file \
+                 (expected dofs = \"lateral\")"
                     .into(),
             ));
         }
