@@ -103,6 +103,57 @@ const MODAL: [(f64, [(f64, f64, f64); 10]); 3] = [
     ),
 ];
 
+/// The same modes as [`MODAL`] from the dense eigenvalues of ROSS 3.0.0's state matrix (its own
+/// M, K(Ω), C(Ω), G; `scipy.linalg.eig`): exact to rounding, without ARPACK's scatter.
+#[allow(clippy::type_complexity)]
+const EXACT: [(f64, [(f64, f64, f64); 10]); 3] = [
+    (
+        628.3185307179587,
+        [
+            (1903.6670931330696, 973.9265815430851, 10.552351802386726),
+            (1846.4614756072433, 979.2887719226317, 10.043585473636103),
+            (1031.6844192219942, 998.190986787738, 1.6412726913942493),
+            (1038.543491469309, 1026.03250116634, 0.9841924534219364),
+            (1919.6471224495592, 1281.863174621134, 7.004101656926364),
+            (2004.4367176443654, 1313.1224982079375, 7.246390144458675),
+            (2198.4533643397, 2179.521141528588, 0.8299581613423304),
+            (2283.006480401538, 2267.194712881058, 0.7433554988311514),
+            (3697.223408091853, 3625.970655649148, 1.251718518750039),
+            (3832.673425063912, 3769.6318585498307, 1.1538970952771026),
+        ],
+    ),
+    (
+        1000.0,
+        [
+            (1039.580511066545, 998.5321966705488, 1.820034238248022),
+            (1036.9299548308024, 1030.8029792214786, 0.6860795927621556),
+            (1977.6776139593208, 1625.6454306553003, 4.353081766569386),
+            (2008.3175791323506, 1658.9258351730743, 4.287252730510555),
+            (1890.036247560579, 1723.6941561592546, 2.8261721518689042),
+            (1940.3399764018768, 1748.4866691007346, 3.0230568275181287),
+            (2194.3208470837812, 2169.878412390982, 0.9457339651330581),
+            (2317.2025802480966, 2301.0446175731554, 0.7459104929713688),
+            (3826.8798557017644, 3768.954612055124, 1.1058103269373478),
+            (4005.4406405398527, 3958.721316847946, 0.9681513467226711),
+        ],
+    ),
+    (
+        0.0,
+        [
+            (1035.4377205407804, 1017.4548172923463, 1.1865273350618777),
+            (1050.3477551185179, 1030.1169957730597, 1.2513522785231768),
+            (2230.018862543264, 2215.8884436031667, 0.7107055332866552),
+            (2233.3574948206856, 2218.827509798269, 0.7202371376541473),
+            (3355.6441678840974, 3308.8356069358138, 1.0605971352666221),
+            (3417.162670182947, 3367.060695979698, 1.0879436753940792),
+            (4898.636576355495, 4647.41722303666, 2.093662578714154),
+            (5076.098387082133, 4782.055874899813, 2.2370108436092244),
+            (6853.629776104373, 6171.598432414463, 3.0344294572611523),
+            (7561.452731822429, 6529.112004582038, 3.6702992916761463),
+        ],
+    ),
+];
+
 /// ROSS 3.0.0's torsional modes of the damped compressor (dense eigenvalues of its state
 /// matrix at speed 0): (wn, wd, log_dec). Damped by α M + β K only (nothing else acts on θz).
 const ROSS_TORSIONAL: [(f64, f64, f64); 3] = [
@@ -116,11 +167,16 @@ const ROSS_AXIAL: [(f64, f64, f64); 2] = [
     (13840.384958728944, 13807.161031721233, 0.436143349850726),
 ];
 
-/// Every lateral ROSS mode has a whirl mode with the same ω_n, ω_d (1e-8) and log decrement
-/// (1e-7); returns the largest relative differences seen.
-fn lateral_modes_match_ross(rotor: &mut Rotor) -> [f64; 3] {
+/// Every lateral mode of `reference` has a whirl mode with the same ω_n, ω_d (to `tol[0]`) and
+/// log decrement (`tol[1]`); returns the largest relative differences seen.
+#[allow(clippy::type_complexity)]
+fn lateral_modes_match(
+    rotor: &mut Rotor,
+    reference: &[(f64, [(f64, f64, f64); 10]); 3],
+    tol: [f64; 2],
+) -> [f64; 3] {
     let mut worst = [0.0f64; 3];
-    for (speed, modes) in MODAL {
+    for &(speed, modes) in reference {
         let count = if rotor.dof_set() == DofSet::Lateral {
             16
         } else {
@@ -153,13 +209,13 @@ fn lateral_modes_match_ross(rotor: &mut Rotor) -> [f64; 3] {
                 worst[k] = worst[k].max(e[k]);
             }
             assert!(
-                e[0] < 1e-8 && e[1] < 1e-8,
+                e[0] < tol[0] && e[1] < tol[0],
                 "{speed} rad/s: ROSS ({wn}, {wd}), whirl ({}, {})",
                 m.natural_frequency,
                 m.damped_frequency
             );
             assert!(
-                e[2] < 1e-7,
+                e[2] < tol[1],
                 "{speed} rad/s: ROSS log dec {ld}, whirl {}",
                 m.log_dec
             );
@@ -169,7 +225,9 @@ fn lateral_modes_match_ross(rotor: &mut Rotor) -> [f64; 3] {
 }
 
 /// The imported elements carry ROSS's α, β and axial force, and the damped compressor's
-/// lateral modes match ROSS's at rest, at 6000 rev/min and at 1000 rad/s.
+/// lateral modes match ROSS's at rest, at 6000 rev/min and at 1000 rad/s: `run_modal` to 1e-8
+/// (ω) and 1e-7 (log dec), and the exact eigenvalues of ROSS's matrices to 1e-9 and 1e-8
+/// (whirl's Arnoldi residuals 1e-10 |λ|; observed ≤ 7.2e-11 and 1.4e-10).
 #[test]
 fn damped_compressor_modes_match_ross() {
     let mut rotor = damped_compressor(DofSet::Lateral);
@@ -177,7 +235,12 @@ fn damped_compressor_modes_match_ross() {
     for (_, e) in rotor.elements() {
         assert_eq!((e.alpha, e.beta, e.axial_force), (2.0, 1e-5, -2e5));
     }
-    let worst = lateral_modes_match_ross(&mut rotor);
+    let exact = lateral_modes_match(&mut rotor, &EXACT, [1e-9, 1e-8]);
+    eprintln!(
+        "against ROSS's exact eigenvalues (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
+        exact[0], exact[1], exact[2]
+    );
+    let worst = lateral_modes_match(&mut rotor, &MODAL, [1e-8, 1e-7]);
     eprintln!(
         "largest relative differences (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         worst[0], worst[1], worst[2]
@@ -187,7 +250,8 @@ fn damped_compressor_modes_match_ross() {
 /// With ROSS's 6 DOF per node the torsional and axial modes carry the proportional damping of
 /// the bar and torsion-rod matrices (and the disks' inertia, which is why their ζ is not
 /// α/2ω + βω/2): ω_n, ω_d to 1e-8 and log decrements to 1e-7 of ROSS's dense eigenvalues; the
-/// lateral modes still match `run_modal`.
+/// lateral modes still match `run_modal` and ROSS's exact eigenvalues to 1e-8 and 1e-7 (on the
+/// 336-DOF Arnoldi path whirl's own error reaches 3.8e-9 in ω and 1.1e-8 in log dec).
 #[test]
 fn damped_compressor_axial_and_torsional_modes_match_ross() {
     let mut rotor = damped_compressor(DofSet::LateralAxialTorsional);
@@ -214,7 +278,12 @@ fn damped_compressor_axial_and_torsional_modes_match_ross() {
             }
         }
     }
-    lateral_modes_match_ross(&mut rotor);
+    lateral_modes_match(&mut rotor, &MODAL, [1e-8, 1e-7]);
+    let w = lateral_modes_match(&mut rotor, &EXACT, [1e-8, 1e-7]);
+    eprintln!(
+        "6 DOF, lateral against ROSS's exact eigenvalues: {:.1e} {:.1e} {:.1e}",
+        w[0], w[1], w[2]
+    );
 }
 
 /// Classical damping, exact: a pinned–pinned steel shaft (x, y held at both ends by deleting
