@@ -54,11 +54,17 @@ fn external() -> f64 {
 fn problem(n: usize, ce: f64, speed: f64) -> HystereticProblem {
     let el = ShaftElement::new(LENGTH / n as f64, DIAMETER, 0.0, STEEL);
     let rotor = Rotor::new(vec![el.clone(); n], vec![], vec![]).unwrap();
-    let mut p = HystereticProblem::from_rotor(&rotor, speed);
     let mut t = el.clone();
     t.effects.rotary_inertia = false;
     let mt = Rotor::new(vec![t; n], vec![], vec![]).unwrap();
-    p.damping = &p.damping + mt.mass() * (ce / (STEEL.density * el.area()));
+    let extra = mt.mass() * (ce / (STEEL.density * el.area()));
+    let mut p = HystereticProblem::from_rotor(&rotor, speed);
+    p.damping = &p.damping + extra;
+    pinned(p, n)
+}
+
+/// `p` of an `n`-element shaft with x, y of both end nodes deleted (pinned ends).
+fn pinned(mut p: HystereticProblem, n: usize) -> HystereticProblem {
     let last = 4 * n;
     let keep: Vec<usize> = (0..4 * (n + 1))
         .filter(|&i| ![0, 1, last, last + 1].contains(&i))
@@ -453,5 +459,46 @@ fn loss_on_half_the_shaft_halves_the_damping_of_the_symmetric_mode() {
         // Below η_h/2: the bearings store part of the strain energy.
         assert!(full[k].damping_ratio < eta / 2.0 && full[k].damping_ratio > 0.9 * eta / 2.0);
         assert!((ratio - 0.5).abs() < 5e-6, "{ratio}");
+    }
+}
+
+/// Hysteretic loss together with stiffness-proportional damping β (a shaft section with both
+/// `loss_factor` and `beta`). Reference: the non-rotating pinned–pinned shaft with C = βK and
+/// K(1 + iη_h) is classically damped, so each mode of the undamped FE shaft (ω_k, same mesh)
+/// obeys s² + βω_k² s + ω_k²(1 + iη_h) = 0 exactly (forward whirl, ν = ω > 0); the FE pairs
+/// match the root with Im s > 0 to 1e-10 (the eigen-solvers' rounding).
+#[test]
+fn loss_factor_and_proportional_damping_add_as_in_the_closed_form() {
+    let n = 8;
+    let beta = 2e-5;
+    let mut el = ShaftElement::new(LENGTH / n as f64, DIAMETER, 0.0, STEEL);
+    el.effects.gyroscopic = false;
+    let plain = Rotor::new(vec![el.clone(); n], vec![], vec![]).unwrap();
+    el.beta = beta;
+    let rotor = Rotor::new(vec![el; n], vec![], vec![]).unwrap();
+    let modes = |r: &Rotor, loss_factor: f64| {
+        let p = pinned(HystereticProblem::from_rotor(r, 0.0), n);
+        let o = HystereticOptions {
+            loss_factor,
+            modes: 4,
+            ..Default::default()
+        };
+        hysteretic_modes_of(&p, &o).unwrap()
+    };
+    let (got, und) = (modes(&rotor, ETA_H), modes(&plain, 0.0));
+    for (g, u) in got.iter().zip(&und) {
+        let w = u.damped_frequency;
+        // s = (−βω² ± √(β²ω⁴ − 4ω²(1 + iη)))/2, the root with Im s > 0.
+        let b = C64::new(beta * w * w, 0.0);
+        let disc = (b * b - C64::new(4.0 * w * w, 4.0 * w * w * ETA_H)).sqrt();
+        let roots = [(-b + disc) * 0.5, (-b - disc) * 0.5];
+        let want = if roots[0].im > 0.0 {
+            roots[0]
+        } else {
+            roots[1]
+        };
+        let s = C64::new(g.eigenvalue[0], g.eigenvalue[1]);
+        println!("ω {w:.4}: {s:.8} vs {want:.8}");
+        assert!((s - want).norm() < 1e-10 * want.norm(), "{s} vs {want}");
     }
 }

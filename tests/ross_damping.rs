@@ -455,11 +455,6 @@ fn bad_alpha_and_beta_are_rejected_at_their_key() {
             "finite",
         ),
         (
-            study("{ length = 0.5, outer_diameter = 0.05, beta = 1e-5, loss_factor = 0.01 }"),
-            "5:57",
-            "together with a hysteretic `loss_factor`",
-        ),
-        (
             study(
                 "{ length = 0.5, outer_diameter = 0.05, alpha = 1.0, \
                  principal_second_moments = [3e-7, 2e-7] }",

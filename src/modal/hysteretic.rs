@@ -174,6 +174,10 @@ fn elements_with(
         .map(|(i, (n, e))| {
             let mut e = e.clone();
             e.internal_damping = eta(i, e.internal_damping);
+            // The loss matrices are the shaft's internal-damping terms alone: no stationary
+            // proportional damping in them (it stays in the rotor's own C).
+            e.alpha = 0.0;
+            e.beta = 0.0;
             (*n, e)
         })
         .collect()

@@ -459,13 +459,6 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
                      (`stability_map` has none)",
                 ));
             }
-            if v > 0.0 && spec.shaft.iter().any(|o| o.loss_factor > 0.0) {
-                return Err(src.at(
-                    &at(key),
-                    "proportional damping (alpha, beta) together with a hysteretic \
-                     `loss_factor` is not supported; expected one of them",
-                ));
-            }
         }
         finite(src, s.loss_factor, &at("loss_factor"))?;
         if !(0.0..1.0).contains(&s.loss_factor) {
