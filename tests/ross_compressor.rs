@@ -33,6 +33,8 @@
 //! 1e-7 relative (they are differences of nearly equal quantities for the lightly damped
 //! modes) and response amplitudes to 1e-7.
 
+mod reference_modes;
+
 use whirl::fe::ross::{load, load_with};
 use whirl::fe::{DofSet, Rotor};
 use whirl::modal::{modal, unbalance_response, ModalOptions, Unbalance, Whirl};
@@ -127,44 +129,11 @@ fn modal_matches_ross() {
 
 fn lateral_modes_match_ross(rotor: &mut Rotor) {
     for (speed, modes) in MODAL {
-        // 16 lateral modes cover ROSS's first 12; with axial and torsional DOFs ask for more.
-        let count = if rotor.dof_set() == DofSet::Lateral {
-            16
-        } else {
-            24
-        };
-        let ours: Vec<_> = modal(rotor, speed, &ModalOptions { modes: count })
-            .points
+        let lateral: Vec<_> = modes
             .into_iter()
-            .filter(|m| m.whirl.is_lateral())
+            .filter(|m| !axial_or_torsional(m.1))
             .collect();
-        for &(wn, wd, ld) in modes.iter().filter(|m| !axial_or_torsional(m.1)) {
-            let m = ours
-                .iter()
-                .min_by(|a, b| {
-                    rel(a.natural_frequency, wn)
-                        .max(rel(a.damped_frequency, wd))
-                        .total_cmp(&rel(b.natural_frequency, wn).max(rel(b.damped_frequency, wd)))
-                })
-                .unwrap();
-            let (e_wn, e_wd, e_ld) = (
-                rel(m.natural_frequency, wn),
-                rel(m.damped_frequency, wd),
-                rel(m.log_dec, ld),
-            );
-            eprintln!("{speed:8.3} wn {wn:12.6} wd {wd:12.6} ld {ld:8.5}: rel {e_wn:.1e} {e_wd:.1e} {e_ld:.1e}");
-            assert!(
-                e_wn < 1e-8 && e_wd < 1e-8,
-                "{speed} rad/s: ROSS ({wn}, {wd}), whirl ({}, {})",
-                m.natural_frequency,
-                m.damped_frequency
-            );
-            assert!(
-                e_ld < 1e-7,
-                "{speed} rad/s: ROSS log dec {ld}, whirl {}",
-                m.log_dec
-            );
-        }
+        reference_modes::lateral_modes_match(rotor, speed, &lateral, [1e-8, 1e-7]);
     }
 }
 

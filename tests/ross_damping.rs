@@ -31,6 +31,7 @@
 //! equal quantities on the lightly damped modes); against the dense eigenvalues (torsional,
 //! axial) to 1e-8 as well (whirl's Arnoldi stops at Ritz residuals 1e-10 |λ|).
 
+mod reference_modes;
 #[allow(dead_code)] // this file uses `assert_rejected` only
 mod support;
 
@@ -167,8 +168,8 @@ const ROSS_AXIAL: [(f64, f64, f64); 2] = [
     (13840.384958728944, 13807.161031721233, 0.436143349850726),
 ];
 
-/// Every lateral mode of `reference` has a whirl mode with the same ω_n, ω_d (to `tol[0]`) and
-/// log decrement (`tol[1]`); returns the largest relative differences seen.
+/// [`reference_modes::lateral_modes_match`] at every speed of `reference`; the largest
+/// relative differences over all of them.
 #[allow(clippy::type_complexity)]
 fn lateral_modes_match(
     rotor: &mut Rotor,
@@ -176,49 +177,10 @@ fn lateral_modes_match(
     tol: [f64; 2],
 ) -> [f64; 3] {
     let mut worst = [0.0f64; 3];
-    for &(speed, modes) in reference {
-        let count = if rotor.dof_set() == DofSet::Lateral {
-            16
-        } else {
-            28
-        };
-        let ours: Vec<_> = modal(rotor, speed, &ModalOptions { modes: count })
-            .points
-            .into_iter()
-            .filter(|m| m.whirl.is_lateral())
-            .collect();
-        for &(wn, wd, ld) in &modes {
-            let m = ours
-                .iter()
-                .min_by(|a, b| {
-                    rel(a.natural_frequency, wn)
-                        .max(rel(a.damped_frequency, wd))
-                        .total_cmp(&rel(b.natural_frequency, wn).max(rel(b.damped_frequency, wd)))
-                })
-                .unwrap();
-            let e = [
-                rel(m.natural_frequency, wn),
-                rel(m.damped_frequency, wd),
-                rel(m.log_dec, ld),
-            ];
-            eprintln!(
-                "{speed:8.3} wn {wn:12.6} wd {wd:12.6} ld {ld:8.5}: rel {:.1e} {:.1e} {:.1e}",
-                e[0], e[1], e[2]
-            );
-            for k in 0..3 {
-                worst[k] = worst[k].max(e[k]);
-            }
-            assert!(
-                e[0] < tol[0] && e[1] < tol[0],
-                "{speed} rad/s: ROSS ({wn}, {wd}), whirl ({}, {})",
-                m.natural_frequency,
-                m.damped_frequency
-            );
-            assert!(
-                e[2] < tol[1],
-                "{speed} rad/s: ROSS log dec {ld}, whirl {}",
-                m.log_dec
-            );
+    for (speed, modes) in reference {
+        let e = reference_modes::lateral_modes_match(rotor, *speed, modes, tol);
+        for k in 0..3 {
+            worst[k] = worst[k].max(e[k]);
         }
     }
     worst
