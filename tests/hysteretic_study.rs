@@ -89,15 +89,7 @@ fn hysteretic_shaft_study_matches_exact_shaft() {
 
 #[test]
 fn bad_loss_factors_are_rejected_at_their_key() {
-    let study = |section: &str| {
-        format!(
-            "name = \"bad\"\n[model]\nkind = \"rotor\"\n\
-             material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
-             shaft = [ {section} ]\n\
-             bearings = [ {{ node = 0, kxx = 1e8, kyy = 1e8 }}, {{ node = 1, kxx = 1e8, kyy = 1e8 }} ]\n\
-             [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n"
-        )
-    };
+    let study = |section: &str| support::rotor_study(section, 1);
     support::assert_rejected(&[
         (
             study("{ length = 0.5, outer_diameter = 0.05, loss_factor = -0.01 }"),

@@ -345,13 +345,7 @@ fn torque_and_negative_damping_are_rejected_at_their_key() {
 }
 
 fn study(section: &str) -> String {
-    format!(
-        "name = \"s\"\n[model]\nkind = \"rotor\"\n\
-         material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
-         shaft = [ {section} ]\n\
-         bearings = [ {{ node = 0, kxx = 1e8, kyy = 1e8 }}, {{ node = 2, kxx = 1e8, kyy = 1e8 }} ]\n\
-         [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n"
-    )
+    support::rotor_study(section, 2)
 }
 
 /// Study files: `alpha` [1/s] and `beta` [s] of a `shaft[i]` section reach every element of

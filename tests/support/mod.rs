@@ -85,3 +85,17 @@ pub fn assert_accepted(good: &str) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A steel one-section rotor study with `section` as its `shaft` (a TOML inline table), two
+/// bearings at nodes 0 and `last_node`, and one modal analysis: the template of bad-input and
+/// key tests.
+#[allow(dead_code)]
+pub fn rotor_study(section: &str, last_node: usize) -> String {
+    format!(
+        "name = \"s\"\n[model]\nkind = \"rotor\"\n\
+         material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
+         shaft = [ {section} ]\n\
+         bearings = [ {{ node = 0, kxx = 1e8, kyy = 1e8 }}, {{ node = {last_node}, kxx = 1e8, kyy = 1e8 }} ]\n\
+         [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n"
+    )
+}
