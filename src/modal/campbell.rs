@@ -98,6 +98,22 @@ pub struct CampbellResult {
     pub threshold_speed: Option<f64>,
 }
 
+impl CampbellResult {
+    /// A successful, still empty result of `kind` over `speeds` with the excitation `orders`.
+    pub fn new(kind: &str, speeds: &[f64], orders: &[f64]) -> Self {
+        CampbellResult {
+            schema_version: SCHEMA_VERSION,
+            kind: kind.into(),
+            status: Status::Success,
+            speeds: speeds.to_vec(),
+            orders: orders.to_vec(),
+            points: Vec::new(),
+            critical_speeds: Vec::new(),
+            threshold_speed: None,
+        }
+    }
+}
+
 /// Follows `count` modes over `speeds`; `tracks[t][k]` is mode t at `speeds[k]`.
 ///
 /// Tracking starts at the highest speed, where gyroscopic splitting separates the forward
@@ -202,16 +218,7 @@ pub(crate) fn assign(prev: &[&Mode], cand: &[Mode]) -> Vec<usize> {
 
 /// A Campbell diagram over `speeds` [rad/s] (increasing) with critical speeds located.
 pub fn campbell(rotor: &mut Rotor, speeds: &[f64], options: &CampbellOptions) -> CampbellResult {
-    let mut result = CampbellResult {
-        schema_version: SCHEMA_VERSION,
-        kind: "campbell".into(),
-        status: Status::Success,
-        speeds: speeds.to_vec(),
-        orders: options.orders.clone(),
-        points: Vec::new(),
-        critical_speeds: Vec::new(),
-        threshold_speed: None,
-    };
+    let mut result = CampbellResult::new("campbell", speeds, &options.orders);
     match track(rotor, speeds, options.modes) {
         Ok(tracks) => diagram_into(&mut result, rotor, &tracks, &options.orders),
         Err((at, _)) => result.status = Status::NonFinite { at },

@@ -594,25 +594,9 @@ pub fn threshold_of(
     speeds: &[f64],
     options: &HystereticOptions,
 ) -> Option<f64> {
-    let growth = |s: f64| first_forward_growth(&problem(s), options);
-    let mut prev: Option<f64> = None;
-    for &s in speeds {
-        if growth(s)? > 0.0 {
-            let Some(mut lo) = prev else { return Some(s) };
-            let mut hi = s;
-            while hi - lo > 1e-10 * hi {
-                let mid = 0.5 * (lo + hi);
-                if growth(mid)? > 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            return Some(0.5 * (lo + hi));
-        }
-        prev = Some(s);
-    }
-    None
+    super::stability::first_crossing(speeds, 1e-10, |s| {
+        first_forward_growth(&problem(s), options)
+    })
 }
 
 /// [`threshold_of`] for `rotor` with shaft loss factor `options.loss_factor`.

@@ -14,7 +14,8 @@
 
 use super::campbell::{diagram_into, follow, rows, CampbellOptions, CampbellResult};
 use super::hysteretic::{hysteretic_modes_of, HystereticOptions, HystereticProblem};
-use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode, SCHEMA_VERSION};
+use super::modal::{mode, ModalError, ModalOptions, ModalResult, Mode};
+use super::stability::first_crossing;
 use crate::fe::{Dof, Rotor};
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
@@ -82,13 +83,7 @@ pub fn lossy_modal(rotor: &Rotor, loss: &[f64], speed: f64, options: &ModalOptio
         Ok((m, change)) => (not_converged(speed, change), m),
         Err(_) => (Status::NonFinite { at: speed }, Vec::new()),
     };
-    ModalResult {
-        schema_version: SCHEMA_VERSION,
-        kind: "modal".into(),
-        status,
-        speed,
-        points,
-    }
+    ModalResult::new(speed, status, points)
 }
 
 /// `count` hysteretic modes tracked over `speeds` (`tracks[t][k]` is mode t at `speeds[k]`),
@@ -119,19 +114,6 @@ pub fn lossy_track(
     Ok((tracks, status))
 }
 
-fn empty(kind: &str, speeds: &[f64], orders: &[f64]) -> CampbellResult {
-    CampbellResult {
-        schema_version: SCHEMA_VERSION,
-        kind: kind.into(),
-        status: Status::Success,
-        speeds: speeds.to_vec(),
-        orders: orders.to_vec(),
-        points: Vec::new(),
-        critical_speeds: Vec::new(),
-        threshold_speed: None,
-    }
-}
-
 /// `campbell` with hysteretic loss (critical speeds refined on the loss-free rotor).
 pub fn lossy_campbell(
     rotor: &Rotor,
@@ -139,7 +121,7 @@ pub fn lossy_campbell(
     speeds: &[f64],
     options: &CampbellOptions,
 ) -> CampbellResult {
-    let mut result = empty("campbell", speeds, &options.orders);
+    let mut result = CampbellResult::new("campbell", speeds, &options.orders);
     match lossy_track(rotor, loss, speeds, options.modes) {
         Ok((tracks, status)) => {
             result.status = status;
@@ -175,43 +157,27 @@ pub fn lossy_stability(
     speeds: &[f64],
     count: usize,
 ) -> CampbellResult {
-    let mut result = empty("stability", speeds, &[1.0]);
-    let tracked = match lossy_track(rotor, loss, speeds, count) {
+    let mut result = CampbellResult::new("stability", speeds, &[1.0]);
+    match lossy_track(rotor, loss, speeds, count) {
         Ok((tracks, status)) => {
             result.status = status;
             result.points = rows(speeds, &tracks);
-            tracks.len()
         }
         Err((at, _)) => {
             result.status = Status::NonFinite { at };
             return result;
         }
-    };
-    let points = &result.points;
-    let unstable = |k: usize| {
-        points[k * tracked..(k + 1) * tracked]
-            .iter()
-            .any(|p| p.damping_ratio < -1e-12)
-    };
-    let Some(k) = (0..speeds.len()).find(|&k| unstable(k)) else {
-        return result;
-    };
-    if k == 0 {
-        result.threshold_speed = Some(speeds[0]);
-        return result;
     }
-    let (mut lo, mut hi) = (speeds[k - 1], speeds[k]);
-    while hi - lo > 1e-10 * hi.abs() {
-        let mid = 0.5 * (lo + hi);
-        match growth(rotor, loss, mid, count) {
-            Some(g) if g > 0.0 => hi = mid,
-            Some(_) => lo = mid,
-            None => {
-                result.status = Status::NonFinite { at: mid };
-                break;
-            }
+    let mut failed = None;
+    result.threshold_speed = first_crossing(speeds, 1e-10, |s| {
+        let g = growth(rotor, loss, s, count);
+        if g.is_none() {
+            failed = Some(s);
         }
+        g
+    });
+    if let Some(at) = failed {
+        result.status = Status::NonFinite { at };
     }
-    result.threshold_speed = Some(0.5 * (lo + hi));
     result
 }

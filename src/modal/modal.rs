@@ -563,11 +563,18 @@ pub fn modal(rotor: &mut Rotor, speed: f64, options: &ModalOptions) -> ModalResu
         Ok(m) => (crate::system::Status::Success, m),
         Err(_) => (crate::system::Status::NonFinite { at: speed }, Vec::new()),
     };
-    ModalResult {
-        schema_version: SCHEMA_VERSION,
-        kind: "modal".into(),
-        status,
-        speed,
-        points,
+    ModalResult::new(speed, status, points)
+}
+
+impl ModalResult {
+    /// The result at `speed` [rad/s].
+    pub fn new(speed: f64, status: crate::system::Status, points: Vec<Mode>) -> Self {
+        ModalResult {
+            schema_version: SCHEMA_VERSION,
+            kind: "modal".into(),
+            status,
+            speed,
+            points,
+        }
     }
 }

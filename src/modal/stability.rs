@@ -6,7 +6,7 @@
 //! eigenvalues included) by shift-invert Arnoldi ([`stability_spectrum`]).
 
 use super::campbell::{rows, track, CampbellResult};
-use super::modal::{stability_spectrum, Spectrum, SCHEMA_VERSION};
+use super::modal::{stability_spectrum, Spectrum};
 use crate::fe::{DofSet, Rotor};
 use crate::system::{SecondOrderSystem, Status};
 
@@ -59,16 +59,7 @@ fn growth(rotor: &mut Rotor, speed: f64, count: usize) -> Option<f64> {
 /// Log decrements of `modes` tracked modes over `speeds` and the threshold speed.
 pub fn stability(rotor: &mut Rotor, speeds: &[f64], modes: usize) -> StabilityResult {
     let old = rotor.speed();
-    let mut result = CampbellResult {
-        schema_version: SCHEMA_VERSION,
-        kind: "stability".into(),
-        status: Status::Success,
-        speeds: speeds.to_vec(),
-        orders: vec![1.0],
-        points: Vec::new(),
-        critical_speeds: Vec::new(),
-        threshold_speed: None,
-    };
+    let mut result = CampbellResult::new("stability", speeds, &[1.0]);
     match track(rotor, speeds, modes) {
         Ok(tracks) => result.points = rows(speeds, &tracks),
         Err((at, _)) => {
@@ -84,44 +75,41 @@ pub fn stability(rotor: &mut Rotor, speeds: &[f64], modes: usize) -> StabilityRe
 /// The lowest speed in `speeds` where max Re λ turns positive, refined by bisection; on large
 /// models λ ranges over the `modes + 4` eigenvalues nearest zero (see the module doc).
 pub fn threshold(rotor: &mut Rotor, speeds: &[f64], modes: usize) -> Option<f64> {
-    threshold_with(rotor, speeds, |r, s| growth(r, s, modes + 4))
-}
-
-fn threshold_with(
-    rotor: &mut Rotor,
-    speeds: &[f64],
-    growth: impl Fn(&mut Rotor, f64) -> Option<f64>,
-) -> Option<f64> {
     let old = rotor.speed();
-    let mut prev: Option<(f64, f64)> = None;
-    let mut found = None;
-    for &s in speeds {
-        let g = growth(rotor, s)?;
-        if g > 0.0 {
-            found = Some(match prev {
-                None => s,
-                Some((a, _)) => {
-                    let (mut lo, mut hi) = (a, s);
-                    for _ in 0..60 {
-                        let mid = 0.5 * (lo + hi);
-                        if hi - lo <= 1e-12 * hi.abs() {
-                            break;
-                        }
-                        if growth(rotor, mid)? > 0.0 {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    0.5 * (lo + hi)
-                }
-            });
-            break;
-        }
-        prev = Some((s, g));
-    }
+    let found = first_crossing(speeds, 1e-12, |s| growth(rotor, s, modes + 4));
     rotor.set_speed(old);
     found
+}
+
+/// The lowest of `speeds` where `growth` turns positive, bisected between it and the speed
+/// before down to `rel_tol` of the speed (at most 60 halvings); `None` when it never does or
+/// `growth` fails. The threshold search of every stability analysis (viscous and hysteretic).
+pub(crate) fn first_crossing(
+    speeds: &[f64],
+    rel_tol: f64,
+    mut growth: impl FnMut(f64) -> Option<f64>,
+) -> Option<f64> {
+    let mut prev: Option<f64> = None;
+    for &s in speeds {
+        if growth(s)? > 0.0 {
+            let Some(mut lo) = prev else { return Some(s) };
+            let mut hi = s;
+            for _ in 0..60 {
+                if hi - lo <= rel_tol * hi.abs() {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                if growth(mid)? > 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+        prev = Some(s);
+    }
+    None
 }
 
 #[cfg(test)]
