@@ -28,7 +28,7 @@ fn json(dir: &Path, name: &str) -> serde_json::Value {
 /// - threshold: the exact shaft's (σ of forward mode 1 crosses zero, 640.2919 rad/s, just above
 ///   ω₁ = 639.31 rad/s: the forward critical speed). The FE threshold is the FE's forward critical
 ///   speed, within the 16-element mesh error (tests/hysteretic_fe.rs: 8.8e-6 with exact supports;
-///   here with the 1e14 N/m bearings and the damped-frequency sign, observed 4.7e-6): 2e-5.
+///   here with the 1e14 N/m bearings and the damped-frequency sign, observed 5.6e-6): 2e-5.
 /// - modes at Ω = 1280 rad/s = 2ω₁ (supercritical): forward mode 1 unstable and backward mode 1
 ///   damped, as on the exact shaft; |Δλ|/|λ| < 2e-5 (the h² mesh error, observed 4e-6) and Re λ
 ///   within 2e-4 of itself (observed 5e-6 forward, 2.4e-5 backward: the external damping lumped
