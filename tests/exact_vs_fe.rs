@@ -548,7 +548,7 @@ fn study_threshold_matches_exact_shaft() {
     };
     let Some(spec) = study.analyses.iter().find_map(|a| match &a.kind {
         whirl::study::schema::AnalysisKind::Rotor(
-            whirl::study::rotor::RotorAnalysis::Stability(s),
+            whirl::study::rotor_analyses::RotorAnalysis::Stability(s),
         ) => Some(s.clone()),
         _ => None,
     }) else {

@@ -6,6 +6,7 @@ pub mod resolve;
 pub mod resolve_time;
 pub mod ross;
 pub mod rotor;
+pub mod rotor_analyses;
 pub mod run;
 mod run_rotor;
 mod run_time;

@@ -74,7 +74,7 @@ pub fn resolve_in(
         let rotor_kinds =
             "`modal`, `campbell`, `critical_speeds`, `stability`, `unbalance_response`, `stability_map`";
         if let (Model::Rotor(r), AnalysisKind::Rotor(k)) = (&model, &a.kind) {
-            super::rotor::validate(&src, i, k, r)?;
+            super::rotor_analyses::validate(&src, i, k, r)?;
         } else if let AnalysisKind::Rotor(_) = &a.kind {
             return Err(src.at(
                 &path!["analysis", i, "kind"],

@@ -1,7 +1,6 @@
-//! Rotor study files: the `kind = "rotor"` model (material, shaft sections, disks, bearings)
-//! and the rotordynamic analyses `modal`, `campbell`, `critical_speeds`, `stability`,
-//! `unbalance_response`, `stability_map`: their keys and validation (every error positioned);
-//! `run_rotor` runs them.
+//! Rotor study files: the `kind = "rotor"` model (material, shaft sections, disks, bearings),
+//! its keys and validation (every error positioned) and the assembled [`RotorModel`]; the
+//! analyses' keys are in `rotor_analyses.rs`.
 
 use super::error::{Seg, Source, StudyError};
 use super::resolve::finite;
@@ -202,142 +201,7 @@ pub struct BearingSpec {
     pub czz: Option<CoefficientSpec>,
 }
 
-fn six() -> usize {
-    6
-}
-fn thirty_one() -> usize {
-    31
-}
-fn three_hundred_one() -> usize {
-    301
-}
-fn synchronous() -> Vec<f64> {
-    vec![1.0]
-}
-
-/// The rotordynamic analysis kinds.
-#[derive(Clone, Debug)]
-pub enum RotorAnalysis {
-    /// `modal`.
-    Modal(ModalSpec),
-    /// `campbell`.
-    Campbell(SweepSpec),
-    /// `critical_speeds`.
-    CriticalSpeeds(SweepSpec),
-    /// `stability`.
-    Stability(StabilitySpec),
-    /// `unbalance_response`.
-    Unbalance(UnbalanceSpec),
-    /// `stability_map`.
-    StabilityMap(StabilityMapSpec),
-}
-
-fn twenty_one() -> usize {
-    21
-}
-
-/// Keys of `stability_map`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StabilityMapSpec {
-    /// [from, to] spin speed [rad/s], 0 ≤ from < to.
-    pub speed: [f64; 2],
-    /// Speeds sampled (default 31).
-    #[serde(default = "thirty_one")]
-    pub points: usize,
-    /// [from, to] uniform axial force [N], tension positive (replaces the sections' own).
-    pub axial_force: [f64; 2],
-    /// Axial forces sampled (default 21).
-    #[serde(default = "twenty_one")]
-    pub axial_points: usize,
-}
-
-impl RotorAnalysis {
-    /// The `kind` tag.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            RotorAnalysis::Modal(_) => "modal",
-            RotorAnalysis::Campbell(_) => "campbell",
-            RotorAnalysis::CriticalSpeeds(_) => "critical_speeds",
-            RotorAnalysis::Stability(_) => "stability",
-            RotorAnalysis::Unbalance(_) => "unbalance_response",
-            RotorAnalysis::StabilityMap(_) => "stability_map",
-        }
-    }
-}
-
-/// Keys of `modal`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModalSpec {
-    /// Spin speed [rad/s].
-    pub speed: f64,
-    /// Modes kept (default 6).
-    #[serde(default = "six")]
-    pub modes: usize,
-}
-
-/// Keys of `campbell` and `critical_speeds`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepSpec {
-    /// [from, to] spin speed [rad/s], 0 ≤ from < to.
-    pub speed: [f64; 2],
-    /// Speeds sampled, evenly spaced (default 31).
-    #[serde(default = "thirty_one")]
-    pub points: usize,
-    /// Tracked modes (default 6).
-    #[serde(default = "six")]
-    pub modes: usize,
-    /// Excitation orders n of the n × Ω lines (default [1]).
-    #[serde(default = "synchronous")]
-    pub orders: Vec<f64>,
-}
-
-/// Keys of `stability`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StabilitySpec {
-    /// [from, to] spin speed [rad/s], 0 ≤ from < to.
-    pub speed: [f64; 2],
-    /// Speeds sampled (default 31).
-    #[serde(default = "thirty_one")]
-    pub points: usize,
-    /// Tracked modes (default 6).
-    #[serde(default = "six")]
-    pub modes: usize,
-}
-
-/// One unbalance.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UnbalanceItem {
-    /// Node index.
-    pub node: usize,
-    /// m e [kg·m].
-    pub magnitude: f64,
-    /// Phase [rad] (default 0).
-    #[serde(default)]
-    pub phase: f64,
-}
-
-/// Keys of `unbalance_response`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UnbalanceSpec {
-    /// [from, to] spin speed = excitation frequency [rad/s], 0 ≤ from < to.
-    pub speed: [f64; 2],
-    /// Speeds sampled (default 301).
-    #[serde(default = "three_hundred_one")]
-    pub points: usize,
-    /// The unbalances.
-    pub unbalance: Vec<UnbalanceItem>,
-    /// Nodes reported (default: the unbalanced nodes).
-    #[serde(default)]
-    pub nodes: Vec<usize>,
-}
-
-fn positive(src: &Source<'_>, v: f64, at: &[Seg], what: &str) -> Result<(), StudyError> {
+pub(super) fn positive(src: &Source<'_>, v: f64, at: &[Seg], what: &str) -> Result<(), StudyError> {
     finite(src, v, at)?;
     if v > 0.0 {
         Ok(())
@@ -346,7 +210,12 @@ fn positive(src: &Source<'_>, v: f64, at: &[Seg], what: &str) -> Result<(), Stud
     }
 }
 
-fn node_exists(src: &Source<'_>, node: usize, last: usize, at: &[Seg]) -> Result<(), StudyError> {
+pub(super) fn node_exists(
+    src: &Source<'_>,
+    node: usize,
+    last: usize,
+    at: &[Seg],
+) -> Result<(), StudyError> {
     if node <= last {
         Ok(())
     } else {
@@ -741,152 +610,4 @@ fn bearing(
         ],
     };
     Ok((lateral, axial))
-}
-
-fn speed_range(src: &Source<'_>, i: usize, r: &[f64; 2]) -> Result<(), StudyError> {
-    finite(src, r[0], &path!["analysis", i, "speed", 0])?;
-    finite(src, r[1], &path!["analysis", i, "speed", 1])?;
-    if !(r[0] >= 0.0 && r[1] > r[0]) {
-        return Err(src.at(
-            &path!["analysis", i, "speed"],
-            format!(
-                "expected [from, to] with 0 ≤ from < to [rad/s], found [{}, {}]",
-                r[0], r[1]
-            ),
-        ));
-    }
-    Ok(())
-}
-
-fn count(
-    src: &Source<'_>,
-    i: usize,
-    key: &str,
-    v: usize,
-    lo: usize,
-    hi: usize,
-) -> Result<(), StudyError> {
-    if (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(src.at(
-            &path!["analysis", i, key],
-            format!("expected {lo} ≤ {key} ≤ {hi}, found {v}"),
-        ))
-    }
-}
-
-/// Validates a rotordynamic analysis against the rotor.
-pub fn validate(
-    src: &Source<'_>,
-    i: usize,
-    a: &RotorAnalysis,
-    model: &RotorModel,
-) -> Result<(), StudyError> {
-    let rotor = &model.rotor;
-    if model.asymmetric && !matches!(a, RotorAnalysis::StabilityMap(_)) {
-        return Err(src.at(
-            &path!["analysis", i, "kind"],
-            "an asymmetric shaft (`principal_second_moments`) is modelled in the rotating frame; \
-             expected `kind = \"stability_map\"`",
-        ));
-    }
-    let max_modes = rotor.nodes() * rotor.dofs_per_node();
-    match a {
-        RotorAnalysis::Modal(m) => {
-            finite(src, m.speed, &path!["analysis", i, "speed"])?;
-            if m.speed < 0.0 {
-                return Err(src.at(
-                    &path!["analysis", i, "speed"],
-                    "expected a speed ≥ 0 [rad/s]",
-                ));
-            }
-            count(src, i, "modes", m.modes, 1, max_modes)
-        }
-        RotorAnalysis::Campbell(s) | RotorAnalysis::CriticalSpeeds(s) => {
-            speed_range(src, i, &s.speed)?;
-            count(src, i, "points", s.points, 2, 10_000)?;
-            count(
-                src,
-                i,
-                "modes",
-                s.modes,
-                1,
-                max_modes.saturating_sub(4).max(1),
-            )?;
-            if s.orders.is_empty() {
-                return Err(src.at(
-                    &path!["analysis", i, "orders"],
-                    "expected at least one order n > 0",
-                ));
-            }
-            for (k, &n) in s.orders.iter().enumerate() {
-                positive(src, n, &path!["analysis", i, "orders", k], "an order n")?;
-            }
-            Ok(())
-        }
-        RotorAnalysis::Stability(s) => {
-            speed_range(src, i, &s.speed)?;
-            count(src, i, "points", s.points, 2, 10_000)?;
-            count(
-                src,
-                i,
-                "modes",
-                s.modes,
-                1,
-                max_modes.saturating_sub(4).max(1),
-            )
-        }
-        RotorAnalysis::Unbalance(u) => {
-            speed_range(src, i, &u.speed)?;
-            count(src, i, "points", u.points, 1, 1_000_000)?;
-            if u.unbalance.is_empty() {
-                return Err(src.at(
-                    &path!["analysis", i, "unbalance"],
-                    "expected at least one { node, magnitude, phase }",
-                ));
-            }
-            let last = rotor.nodes() - 1;
-            for (k, b) in u.unbalance.iter().enumerate() {
-                node_exists(
-                    src,
-                    b.node,
-                    last,
-                    &path!["analysis", i, "unbalance", k, "node"],
-                )?;
-                finite(
-                    src,
-                    b.magnitude,
-                    &path!["analysis", i, "unbalance", k, "magnitude"],
-                )?;
-                finite(src, b.phase, &path!["analysis", i, "unbalance", k, "phase"])?;
-            }
-            for (k, &n) in u.nodes.iter().enumerate() {
-                node_exists(src, n, last, &path!["analysis", i, "nodes", k])?;
-            }
-            Ok(())
-        }
-        RotorAnalysis::StabilityMap(m) => {
-            if let Err(e) = &model.rotating {
-                return Err(src.at(&path!["analysis", i, "kind"], e.clone()));
-            }
-            speed_range(src, i, &m.speed)?;
-            count(src, i, "points", m.points, 1, 10_000)?;
-            count(src, i, "axial_points", m.axial_points, 1, 10_000)?;
-            for k in 0..2 {
-                finite(
-                    src,
-                    m.axial_force[k],
-                    &path!["analysis", i, "axial_force", k],
-                )?;
-            }
-            if m.axial_force[1] < m.axial_force[0] {
-                return Err(src.at(
-                    &path!["analysis", i, "axial_force"],
-                    "expected [from, to] with from ≤ to [N]",
-                ));
-            }
-            Ok(())
-        }
-    }
 }

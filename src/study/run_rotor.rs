@@ -2,7 +2,8 @@
 //! critical speeds, stability, unbalance response and stability maps, with their CSV, JSON
 //! and plots, and re-plotting their saved results.
 
-use super::rotor::{RotorAnalysis, RotorModel};
+use super::rotor::RotorModel;
+use super::rotor_analyses::RotorAnalysis;
 use super::run::{render, write_atomic, write_json, OutputError, SummaryEvent};
 use crate::modal::hysteretic_rotor::{lossy_campbell, lossy_modal, lossy_stability};
 use crate::modal::{

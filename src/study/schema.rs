@@ -233,7 +233,7 @@ pub enum AnalysisKind {
     /// `period_doubling_cascade`: successive period doublings located by shooting.
     Cascade(TimeAnalysis<super::time_kinds::CascadeSpec>),
     /// A rotordynamic analysis of a `rotor` model.
-    Rotor(super::rotor::RotorAnalysis),
+    Rotor(super::rotor_analyses::RotorAnalysis),
 }
 
 /// Keys of `frf`.
@@ -485,7 +485,7 @@ fn parse_rotor_analysis(
     t: &mut Tagged,
     path: &[Seg],
 ) -> Result<Option<AnalysisSpec>, StudyError> {
-    use super::rotor::RotorAnalysis as R;
+    use super::rotor_analyses::RotorAnalysis as R;
     let rotor = [
         "modal",
         "campbell",
