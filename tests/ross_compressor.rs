@@ -615,7 +615,9 @@ fn tapered_ross_elements_import_as_tapered_elements() {
 /// The compressor's sparse matrices (`Rotor::sparse_matrices_at`) equal its dense ones, with
 /// lateral and with 6-DOF nodes, at a table speed and off the tables: M exactly, C(Ω) and
 /// K(Ω) to 1e-15 of each column's largest entry (Ω Σ G_e against Σ Ω G_e, one rounding). K
-/// keeps 2.7 % (224 DOFs) and 1.5 % (336 DOFs) of the dense entries (checked below 3 %).
+/// has non-zeros in 2.7 % (224 DOFs) and 1.5 % (336 DOFs) of the dense entries (checked below
+/// 3 %); the one pattern of M, C and K (their union: M and K couple x–θy, G couples x–y) holds
+/// 5.3 % and 2.7 % (checked below 6 %).
 #[test]
 fn sparse_matrices_of_the_compressor_equal_the_dense_ones() {
     for dofs in [DofSet::Lateral, DofSet::LateralAxialTorsional] {
@@ -646,15 +648,23 @@ fn sparse_matrices_of_the_compressor_equal_the_dense_ones() {
                 }
             }
             let n = r.ndof();
-            let fill = s.stiffness.compute_nnz() as f64 / (n * n) as f64;
+            let nonzero = |a: &faer::sparse::SparseColMat<usize, f64>| {
+                a.val().iter().filter(|v| **v != 0.0).count()
+            };
+            let fill = nonzero(&s.stiffness) as f64 / (n * n) as f64;
+            let pattern = s.stiffness.compute_nnz() as f64 / (n * n) as f64;
             eprintln!(
-                "{dofs:?}: n = {n}, nnz M {} C {} K {} ({:.2} % of dense)",
-                s.mass.compute_nnz(),
-                s.damping.compute_nnz(),
+                "{dofs:?}: n = {n}, non-zeros M {} C {} K {} ({:.2} % of dense), one pattern of \
+                 {} ({:.2} %)",
+                nonzero(&s.mass),
+                nonzero(&s.damping),
+                nonzero(&s.stiffness),
+                100.0 * fill,
                 s.stiffness.compute_nnz(),
-                100.0 * fill
+                100.0 * pattern
             );
             assert!(fill < 0.03);
+            assert!(pattern < 0.06);
         }
     }
 }

@@ -14,6 +14,7 @@ pub mod ross;
 pub mod rotor;
 pub mod shaft;
 
+pub use assembly::{Pattern, SparseMatrices, Triplets};
 pub use asymmetric_shaft::{AsymmetricRotor, AsymmetricShaftElement};
 pub use bearing::{AxialBearing, Bearing, Coefficient};
 pub use disk::Disk;

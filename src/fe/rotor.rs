@@ -13,12 +13,13 @@
 //! other in this linear model (as in ROSS 3.0.0): no gyroscopic, bearing cross or torque
 //! terms join them, so each mode is lateral, axial or torsional.
 
-use super::assembly::{Sink, SparseMatrices, Triplets};
+use super::assembly::{Pattern, Sink, SparseMatrices, Triplets};
 use super::bearing::{AxialBearing, Bearing};
 use super::disk::Disk;
 use super::shaft::{Mat2, Mat8, ShaftElement};
 use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem};
 use faer::Mat;
+use std::sync::OnceLock;
 
 /// Names of the DOFs of a node, in order ([`DofSet::LateralAxialTorsional`] uses all six,
 /// [`DofSet::Lateral`] the first four).
@@ -118,15 +119,43 @@ pub struct Rotor {
     bearings: Vec<Bearing>,
     axial_bearings: Vec<AxialBearing>,
     positions: Vec<f64>,
-    mass: Mat<f64>,
-    /// Shaft bending + geometric stiffness (speed independent).
-    shaft_stiffness: Mat<f64>,
-    gyroscopic: Mat<f64>,
-    internal_damping: Mat<f64>,
-    circulatory: Mat<f64>,
+    /// The speed-independent global matrices as triplets: O(nnz) memory whatever the size.
+    parts: Parts<Triplets>,
+    /// Their union pattern (with the bearings' entries) and where each list adds into it.
+    layout: Layout,
     speed: f64,
-    damping_now: Mat<f64>,
-    stiffness_now: Mat<f64>,
+    /// Dense copies of `parts`, made on the first call of a dense solver (n² memory each).
+    dense: OnceLock<Parts<Mat<f64>>>,
+    /// Dense C(Ω), K(Ω) at `speed`, made on first use.
+    now: OnceLock<(Mat<f64>, Mat<f64>)>,
+}
+
+/// The common pattern of M, C(Ω), K(Ω) and the slots of each part and of the bearings'
+/// entries (whose values change with the speed, their positions do not).
+#[derive(Clone, Debug)]
+struct Layout {
+    pattern: Pattern,
+    slots: Parts<Vec<usize>>,
+    bearing_damping: Vec<usize>,
+    bearing_stiffness: Vec<usize>,
+}
+
+impl Layout {
+    /// A placeholder until the rotor's parts exist.
+    fn empty() -> Self {
+        Layout {
+            pattern: Pattern::union(0, []),
+            slots: Parts {
+                mass: vec![],
+                stiffness: vec![],
+                gyroscopic: vec![],
+                internal_damping: vec![],
+                circulatory: vec![],
+            },
+            bearing_damping: vec![],
+            bearing_stiffness: vec![],
+        }
+    }
 }
 
 /// Adds an element's lateral matrix at nodes `e`, `e + 1` (node size `per_node`).
@@ -153,6 +182,7 @@ fn add2(global: &mut impl Sink, per_node: usize, e: usize, offset: usize, m: &Ma
 }
 
 /// The speed-independent global matrices in one storage.
+#[derive(Clone, Debug)]
 struct Parts<S> {
     mass: S,
     /// Shaft bending (and axial, torsional) stiffness plus geometric stiffness.
@@ -308,7 +338,7 @@ impl Rotor {
         for l in span_length.iter().flatten() {
             positions.push(positions.last().copied().unwrap_or(0.0) + l);
         }
-        let parts = assemble(&elements, &disks, dofs, || Mat::zeros(n, n));
+        let parts = assemble(&elements, &disks, dofs, || Triplets::new(n));
         let mut rotor = Rotor {
             elements,
             nodes: last + 1,
@@ -317,17 +347,86 @@ impl Rotor {
             bearings,
             axial_bearings: axial,
             positions,
-            mass: parts.mass,
-            shaft_stiffness: parts.stiffness,
-            gyroscopic: parts.gyroscopic,
-            internal_damping: parts.internal_damping,
-            circulatory: parts.circulatory,
+            layout: Layout::empty(),
+            parts,
             speed: 0.0,
-            damping_now: Mat::zeros(n, n),
-            stiffness_now: Mat::zeros(n, n),
+            dense: OnceLock::new(),
+            now: OnceLock::new(),
         };
-        rotor.set_speed(0.0);
+        rotor.layout = rotor.layout();
         Ok(rotor)
+    }
+
+    /// The pattern and slots of the current parts and bearings.
+    fn layout(&self) -> Layout {
+        let n = self.ndof();
+        let (mut cb, mut kb) = (Triplets::new(n), Triplets::new(n));
+        self.add_bearings(0.0, &mut cb, &mut kb);
+        let p = &self.parts;
+        let pattern = Pattern::union(
+            n,
+            [
+                &p.mass,
+                &p.stiffness,
+                &p.gyroscopic,
+                &p.internal_damping,
+                &p.circulatory,
+                &cb,
+                &kb,
+            ],
+        );
+        Layout {
+            slots: Parts {
+                mass: pattern.slots(&p.mass),
+                stiffness: pattern.slots(&p.stiffness),
+                gyroscopic: pattern.slots(&p.gyroscopic),
+                internal_damping: pattern.slots(&p.internal_damping),
+                circulatory: pattern.slots(&p.circulatory),
+            },
+            bearing_damping: pattern.slots(&cb),
+            bearing_stiffness: pattern.slots(&kb),
+            pattern,
+        }
+    }
+
+    /// Adds a speed-independent fixed-frame damping matrix C0 [N·s/m …] (ROSS's rotor-level
+    /// damping) to the shafts' stationary damping.
+    pub fn with_stationary_damping(mut self, c0: &Triplets) -> Self {
+        self.parts.internal_damping.add_scaled(c0, 1.0);
+        self.dense = OnceLock::new();
+        self.now = OnceLock::new();
+        self.layout = self.layout();
+        self
+    }
+
+    /// The dense speed-independent matrices, assembled on first use.
+    fn dense(&self) -> &Parts<Mat<f64>> {
+        self.dense.get_or_init(|| {
+            let p = &self.parts;
+            Parts {
+                mass: p.mass.to_dense(),
+                stiffness: p.stiffness.to_dense(),
+                gyroscopic: p.gyroscopic.to_dense(),
+                internal_damping: p.internal_damping.to_dense(),
+                circulatory: p.circulatory.to_dense(),
+            }
+        })
+    }
+
+    /// Dense C(Ω), K(Ω) at the current speed, assembled on first use.
+    fn now(&self) -> &(Mat<f64>, Mat<f64>) {
+        self.now.get_or_init(|| self.matrices_at(self.speed))
+    }
+
+    /// Whether a dense copy of the global matrices has been made (by a dense solver or an
+    /// accessor returning [`Mat`]); large rotors analysed by the sparse solvers never make one.
+    pub fn has_dense_matrices(&self) -> bool {
+        self.dense.get().is_some() || self.now.get().is_some()
+    }
+
+    /// The entries of the mass matrix M as triplets (duplicates not summed): O(nnz).
+    pub fn mass_entries(&self) -> &Triplets {
+        &self.parts.mass
     }
 
     /// Number of nodes.
@@ -434,9 +533,9 @@ impl Rotor {
             + self.disks.iter().map(|d| d.mass).sum::<f64>()
     }
 
-    /// The gyroscopic matrix G (per unit speed) [kg·m²].
+    /// The gyroscopic matrix G (per unit speed) [kg·m²] (dense).
     pub fn gyroscopic(&self) -> &Mat<f64> {
-        &self.gyroscopic
+        &self.dense().gyroscopic
     }
 
     /// The current spin speed Ω [rad/s].
@@ -444,45 +543,52 @@ impl Rotor {
         self.speed
     }
 
-    /// Sets the spin speed Ω [rad/s] and reassembles C(Ω) and K(Ω).
+    /// Sets the spin speed Ω [rad/s]; C(Ω) and K(Ω) follow (dense ones are reassembled when
+    /// next asked for).
     pub fn set_speed(&mut self, speed: f64) {
         self.speed = speed;
-        let (c, k) = self.matrices_at(speed);
-        self.damping_now = c;
-        self.stiffness_now = k;
+        self.now = OnceLock::new();
     }
 
-    /// The full damping C_b(Ω) + C_i + C_p + Ω G and stiffness K + K_b(Ω) + Ω K_c at `speed`.
+    /// The full damping C_b(Ω) + C_i + C_p + Ω G and stiffness K + K_b(Ω) + Ω K_c at `speed`
+    /// (dense).
     pub fn matrices_at(&self, speed: f64) -> (Mat<f64>, Mat<f64>) {
-        let n = self.mass.nrows();
+        let d = self.dense();
+        let n = d.mass.nrows();
         let mut c = Mat::from_fn(n, n, |i, j| {
-            self.internal_damping[(i, j)] + speed * self.gyroscopic[(i, j)]
+            d.internal_damping[(i, j)] + speed * d.gyroscopic[(i, j)]
         });
         let mut k = Mat::from_fn(n, n, |i, j| {
-            self.shaft_stiffness[(i, j)] + speed * self.circulatory[(i, j)]
+            d.stiffness[(i, j)] + speed * d.circulatory[(i, j)]
         });
         self.add_bearings(speed, &mut c, &mut k);
         (c, k)
     }
 
-    /// M, C(Ω) and K(Ω) at `speed` as sparse column matrices, assembled by the same element,
-    /// disk and bearing loops as the dense ones (equal to them entry for entry; the pattern
-    /// does not depend on the speed). For large rotors, where a dense n × n factorisation is
-    /// the cost.
+    /// M, C(Ω) and K(Ω) at `speed` as sparse column matrices on one pattern (fixed over the
+    /// speed), summed from the same element, disk and bearing entries as the dense ones (equal
+    /// to them entry for entry up to one rounding of the Ω terms), in O(nnz) time and memory:
+    /// the storage of large rotors, where a dense matrix is the cost.
     pub fn sparse_matrices_at(&self, speed: f64) -> SparseMatrices {
-        let n = self.mass.nrows();
-        let parts = assemble(&self.elements, &self.disks, self.dofs, || Triplets::new(n));
-        let mut c = Triplets::new(n);
-        c.add_scaled(&parts.internal_damping, 1.0);
-        c.add_scaled(&parts.gyroscopic, speed);
-        let mut k = Triplets::new(n);
-        k.add_scaled(&parts.stiffness, 1.0);
-        k.add_scaled(&parts.circulatory, speed);
-        self.add_bearings(speed, &mut c, &mut k);
+        let n = self.ndof();
+        let (p, l) = (&self.parts, &self.layout);
+        let nnz = l.pattern.nnz();
+        let (mut cb, mut kb) = (Triplets::new(n), Triplets::new(n));
+        self.add_bearings(speed, &mut cb, &mut kb);
+        let mut m = vec![0.0; nnz];
+        Pattern::scatter(&p.mass, &l.slots.mass, 1.0, &mut m);
+        let mut c = vec![0.0; nnz];
+        Pattern::scatter(&p.internal_damping, &l.slots.internal_damping, 1.0, &mut c);
+        Pattern::scatter(&p.gyroscopic, &l.slots.gyroscopic, speed, &mut c);
+        Pattern::scatter(&cb, &l.bearing_damping, 1.0, &mut c);
+        let mut k = vec![0.0; nnz];
+        Pattern::scatter(&p.stiffness, &l.slots.stiffness, 1.0, &mut k);
+        Pattern::scatter(&p.circulatory, &l.slots.circulatory, speed, &mut k);
+        Pattern::scatter(&kb, &l.bearing_stiffness, 1.0, &mut k);
         SparseMatrices {
-            mass: parts.mass.to_sparse(),
-            damping: c.to_sparse(),
-            stiffness: k.to_sparse(),
+            mass: l.pattern.matrix(m),
+            damping: l.pattern.matrix(c),
+            stiffness: l.pattern.matrix(k),
         }
     }
 
@@ -528,18 +634,19 @@ impl Rotor {
 
 impl SecondOrderSystem for Rotor {
     fn ndof(&self) -> usize {
-        self.mass.nrows()
+        self.nodes * self.dofs.per_node()
     }
+    /// M (dense, assembled on first use).
     fn mass(&self) -> &Mat<f64> {
-        &self.mass
+        &self.dense().mass
     }
-    /// C_b(Ω) + C_i + C_p + Ω G at the current speed.
+    /// C_b(Ω) + C_i + C_p + Ω G at the current speed (dense, assembled on first use).
     fn damping(&self) -> &Mat<f64> {
-        &self.damping_now
+        &self.now().0
     }
-    /// K + K_geo + K_b(Ω) + Ω K_c at the current speed.
+    /// K + K_geo + K_b(Ω) + Ω K_c at the current speed (dense, assembled on first use).
     fn stiffness(&self) -> &Mat<f64> {
-        &self.stiffness_now
+        &self.now().1
     }
     fn nonlinear(&self) -> &[Box<dyn LocalNonlinearity>] {
         &[]

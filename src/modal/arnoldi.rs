@@ -19,6 +19,7 @@
 //! the whole state space.
 
 use super::hessenberg::{hessenberg_eigenvalues, HessInverse};
+use crate::fe::SparseMatrices;
 use crate::linalg::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
@@ -55,42 +56,30 @@ struct ShiftInvert {
 
 impl ShiftInvert {
     /// Factors K + σC + σ²M; `None` if it is singular to working precision.
-    fn new(
-        m: MatRef<'_, f64>,
-        c: MatRef<'_, f64>,
-        k: MatRef<'_, f64>,
-        sigma: f64,
-        scale: f64,
-    ) -> Option<Self> {
-        let n = m.nrows();
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        // FE matrices: a few 4 × 4 blocks per column.
-        let guess = 16 * n;
-        let mut row_idx = Vec::with_capacity(guess);
-        let (mut m_val, mut c_val, mut a_val) = (
-            Vec::with_capacity(guess),
-            Vec::with_capacity(guess),
-            Vec::with_capacity(guess),
+    fn new(a: &SparseMatrices, sigma: f64, scale: f64) -> Option<Self> {
+        let n = a.order();
+        let (sym, m) = a.mass.parts();
+        assert!(
+            a.damping.symbolic().row_idx() == sym.row_idx()
+                && a.stiffness.symbolic().row_idx() == sym.row_idx()
+                && a.damping.symbolic().col_ptr() == sym.col_ptr()
+                && a.stiffness.symbolic().col_ptr() == sym.col_ptr(),
+            "M, C and K on one pattern"
         );
-        col_ptr.push(0);
-        for j in 0..n {
-            let (mj, cj, kj) = (col(m, j), col(c, j), col(k, j));
-            for i in 0..n {
-                let (mij, cij, kij) = (mj[i], cj[i], kj[i]);
-                if mij != 0.0 || cij != 0.0 || kij != 0.0 || i == j {
-                    row_idx.push(i);
-                    m_val.push(mij);
-                    c_val.push(cij + sigma * mij);
-                    a_val.push(kij + sigma * cij + sigma * sigma * mij);
-                }
-            }
-            col_ptr.push(row_idx.len());
-        }
+        let (c, k) = (a.damping.val(), a.stiffness.val());
+        let col_ptr = sym.col_ptr().to_vec();
+        let row_idx = sym.row_idx().to_vec();
+        let m_val = m.to_vec();
+        let c_val: Vec<f64> = c.iter().zip(m).map(|(c, m)| c + sigma * m).collect();
+        let a_val: Vec<f64> = (0..m.len())
+            .map(|p| k[p] + sigma * c[p] + sigma * sigma * m[p])
+            .collect();
         if !a_val.iter().all(|x| x.is_finite()) {
             return None;
         }
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_lu(sym, LuSymbolicParams::default()).ok()?;
+        let symbolic =
+            factorize_symbolic_lu(sym_of(&col_ptr, &row_idx, n), LuSymbolicParams::default())
+                .ok()?;
         let req = symbolic
             .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
@@ -171,14 +160,6 @@ impl ShiftInvert {
     }
 }
 
-/// Column `j` of a column-major matrix as a slice.
-fn col(a: MatRef<'_, f64>, j: usize) -> &[f64] {
-    a.col(j)
-        .try_as_col_major()
-        .expect("contiguous columns")
-        .as_slice()
-}
-
 fn sym_of<'a>(
     col_ptr: &'a [usize],
     row_idx: &'a [usize],
@@ -213,41 +194,34 @@ impl ArnoldiOptions {
 /// velocity parts of the Ritz residual. `None` if K + σC + σ²M is singular or the pairs do
 /// not converge in the whole state space.
 pub fn eigenpairs(
-    m: &Mat<f64>,
-    c: &Mat<f64>,
-    k: &Mat<f64>,
+    a: &SparseMatrices,
     count: usize,
     options: &ArnoldiOptions,
 ) -> Option<Eigenpairs> {
-    run(m, c, k, count, options, false)
+    run(a, count, options, false)
 }
 
 /// The `count` eigenvalues of M q̈ + C q̇ + K q = 0 nearest zero with Im λ ≥ 0 (the real ones
 /// included, a complex pair counted once), converged as in [`eigenpairs`]; no vectors.
 pub fn eigenvalues_nearest_zero(
-    m: &Mat<f64>,
-    c: &Mat<f64>,
-    k: &Mat<f64>,
+    a: &SparseMatrices,
     count: usize,
     options: &ArnoldiOptions,
 ) -> Option<Vec<C64>> {
-    run(m, c, k, count, options, true).map(|e| e.pairs.into_iter().map(|p| p.0).collect())
+    run(a, count, options, true).map(|e| e.pairs.into_iter().map(|p| p.0).collect())
 }
 
 fn run(
-    m: &Mat<f64>,
-    c: &Mat<f64>,
-    k: &Mat<f64>,
+    a: &SparseMatrices,
     count: usize,
     options: &ArnoldiOptions,
     spectrum: bool,
 ) -> Option<Eigenpairs> {
-    let n = m.nrows();
-    let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
-    let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
+    let n = a.order();
+    let (tr_m, tr_k) = a.abs_traces();
     let scale = (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3);
     let sigma = -1e-4 * scale;
-    let mut op = ShiftInvert::new(m.as_ref(), c.as_ref(), k.as_ref(), sigma, scale)?;
+    let mut op = ShiftInvert::new(a, sigma, scale)?;
     let dim = 2 * n;
     let mut size = options.start_size.max(2 * count + 2).min(dim);
     let mut krylov = Krylov::new(dim, size);

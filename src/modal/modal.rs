@@ -17,6 +17,7 @@
 //! without axial bearings) are dropped, as ROSS drops |λ| < 0.1 rad/s.
 
 use crate::fe::rotor::{Dof, DofSet, Rotor};
+use crate::fe::SparseMatrices;
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
 use faer::linalg::solvers::Solve;
@@ -184,8 +185,12 @@ pub fn eigenvalues(rotor: &Rotor) -> Result<Vec<C64>, ModalError> {
 }
 
 /// State dimension up to which the full dense eigendecomposition is used; above it the
-/// lowest modes come from shift-invert Arnoldi ([`arnoldi_modes`]).
+/// lowest modes come from shift-invert Arnoldi ([`arnoldi_modes`]) on the sparse matrices.
 pub const DENSE_LIMIT: usize = 160;
+
+/// State dimension up to which a dense eigendecomposition is the fallback when Arnoldi does
+/// not converge (above it one would take minutes and n² memory: the analysis fails instead).
+pub const DENSE_FALLBACK_LIMIT: usize = 2000;
 
 /// The eigenvalues a stability test looks at.
 #[derive(Clone, Debug, PartialEq)]
@@ -208,7 +213,7 @@ impl Spectrum {
 /// The spectrum of M q̈ + C q̇ + K q = 0 for a stability test: every eigenvalue up to
 /// [`DENSE_LIMIT`] states; above it the `count` eigenvalues nearest zero (the lowest modes,
 /// real eigenvalues of a divergence included) by shift-invert Arnoldi, or every eigenvalue if
-/// Arnoldi does not converge. A threshold of instability is the speed where the least stable
+/// Arnoldi does not converge (up to [`DENSE_FALLBACK_LIMIT`] states). A threshold of instability is the speed where the least stable
 /// of the lowest modes crosses Re λ = 0: the high FE modes, far above the speed range, are not
 /// searched on large models.
 pub fn stability_spectrum(
@@ -217,15 +222,43 @@ pub fn stability_spectrum(
     stiffness: &Mat<f64>,
     count: usize,
 ) -> Result<Spectrum, ModalError> {
-    if 2 * mass.nrows() > DENSE_LIMIT {
+    spectrum_of(
+        mass.nrows(),
+        count,
+        || SparseMatrices::from_dense(mass, damping, stiffness),
+        || dense_spectrum(mass, damping, stiffness),
+    )
+}
+
+/// [`stability_spectrum`] of the rotor at its current speed, from its sparse matrices above
+/// [`DENSE_LIMIT`] states (no dense matrix is made there unless Arnoldi fails on a model of
+/// at most [`DENSE_FALLBACK_LIMIT`] states).
+pub fn rotor_stability_spectrum(rotor: &Rotor, count: usize) -> Result<Spectrum, ModalError> {
+    spectrum_of(
+        rotor.ndof(),
+        count,
+        || rotor.sparse_matrices_at(rotor.speed()),
+        || dense_spectrum(rotor.mass(), rotor.damping(), rotor.stiffness()),
+    )
+}
+
+/// The stability spectrum of an n-DOF model given its sparse and its dense forms.
+fn spectrum_of(
+    n: usize,
+    count: usize,
+    sparse: impl FnOnce() -> SparseMatrices,
+    dense: impl FnOnce() -> Result<Spectrum, ModalError>,
+) -> Result<Spectrum, ModalError> {
+    if 2 * n > DENSE_LIMIT {
         let options = super::arnoldi::ArnoldiOptions::for_count(count);
-        if let Some(ev) =
-            super::arnoldi::eigenvalues_nearest_zero(mass, damping, stiffness, count, &options)
-        {
+        if let Some(ev) = super::arnoldi::eigenvalues_nearest_zero(&sparse(), count, &options) {
             return Ok(Spectrum::Lowest(ev));
         }
+        if 2 * n > DENSE_FALLBACK_LIMIT {
+            return Err(ModalError::NoConvergence);
+        }
     }
-    dense_spectrum(mass, damping, stiffness)
+    dense()
 }
 
 /// Every eigenvalue of the balanced state matrix (dense QR).
@@ -243,8 +276,8 @@ pub fn dense_spectrum(
 /// The lowest `options.modes` modes (Im λ > 0, ordered by |λ|) at the rotor's current speed.
 ///
 /// Small models take every eigenpair of the dense state matrix; larger ones the eigenpairs
-/// nearest zero by shift-invert Arnoldi, falling back to the dense solver if Arnoldi does not
-/// converge.
+/// nearest zero by shift-invert Arnoldi on the sparse matrices, falling back to the dense
+/// solver if Arnoldi does not converge (up to [`DENSE_FALLBACK_LIMIT`] states).
 pub fn modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalError> {
     if rotor.dof_set() == DofSet::Lateral {
         return lowest_modes(rotor, options);
@@ -253,10 +286,7 @@ pub fn modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalEr
     // bearings, lateral ones without bearings) come out as rounding-level eigenvalues: ask for
     // six more (a free body has at most six), drop those below 1e-6 of the rotor's frequency
     // scale √(tr K / tr M).
-    let (m, k) = (rotor.mass(), rotor.stiffness());
-    let n = rotor.ndof();
-    let tr_k: f64 = (0..n).map(|i| k[(i, i)].abs()).sum();
-    let tr_m: f64 = (0..n).map(|i| m[(i, i)].abs()).sum();
+    let (tr_m, tr_k) = rotor.sparse_matrices_at(rotor.speed()).abs_traces();
     let rigid = 1e-6 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt();
     let more = ModalOptions {
         modes: options.modes + 6,
@@ -278,6 +308,9 @@ fn lowest_modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, Moda
                 .into_iter()
                 .map(|(l, shape)| mode(rotor, l, shape))
                 .collect());
+        }
+        if 2 * n > DENSE_FALLBACK_LIMIT {
+            return Err(ModalError::NoConvergence);
         }
     }
     dense_modes(rotor, options)
@@ -386,9 +419,7 @@ fn inverse_iteration(
 /// has a residual below 1e-10 |θ|); `None` if it never does.
 pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>> {
     super::arnoldi::eigenpairs(
-        rotor.mass(),
-        rotor.damping(),
-        rotor.stiffness(),
+        &rotor.sparse_matrices_at(rotor.speed()),
         count,
         &super::arnoldi::ArnoldiOptions::for_count(count),
     )
@@ -492,21 +523,17 @@ fn non_lateral_kind(rotor: &Rotor, shape: &[C64]) -> Option<Dof> {
     if rotor.dof_set() == DofSet::Lateral {
         return None;
     }
-    let m = rotor.mass();
-    let n = shape.len();
+    let set = |i: usize| match rotor.dof_of(i).1 {
+        Dof::Z => 1,
+        Dof::ThetaZ => 2,
+        _ => 0,
+    };
     let mut energy = [0.0f64; 3];
-    for j in 0..n {
-        let set = |i: usize| match rotor.dof_of(i).1 {
-            Dof::Z => 1,
-            Dof::ThetaZ => 2,
-            _ => 0,
-        };
+    for t in rotor.mass_entries().entries() {
+        let (i, j) = (t.row, t.col);
         let sj = set(j);
-        for i in 0..n {
-            let mij = m[(i, j)];
-            if mij != 0.0 && set(i) == sj {
-                energy[sj] += mij * (shape[i].conj() * shape[j]).re;
-            }
+        if set(i) == sj {
+            energy[sj] += t.val * (shape[i].conj() * shape[j]).re;
         }
     }
     let total: f64 = energy.iter().sum();

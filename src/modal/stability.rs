@@ -3,12 +3,12 @@
 //! into Re λ > 0 (located by bisection on max Re λ; internal damping, cross-coupled bearings).
 //! Models up to [`super::modal::DENSE_LIMIT`] states search every eigenvalue; larger ones the
 //! `modes + 4` nearest zero (the tracked modes and the tracking's spare candidates, real
-//! eigenvalues included) by shift-invert Arnoldi ([`stability_spectrum`]).
+//! eigenvalues included) by shift-invert Arnoldi ([`rotor_stability_spectrum`]).
 
 use super::campbell::{rows, track, CampbellResult};
-use super::modal::{stability_spectrum, Spectrum};
+use super::modal::{rotor_stability_spectrum, Spectrum};
 use crate::fe::{DofSet, Rotor};
-use crate::system::{SecondOrderSystem, Status};
+use crate::system::Status;
 
 /// A stability result (a [`CampbellResult`] with `kind = "stability"` and the threshold).
 pub type StabilityResult = CampbellResult;
@@ -38,8 +38,7 @@ pub(crate) fn growth_of(spectrum: &Spectrum) -> f64 {
 /// ones.
 fn growth(rotor: &mut Rotor, speed: f64, count: usize) -> Option<f64> {
     rotor.set_speed(speed);
-    let (m, k) = (rotor.mass(), rotor.stiffness());
-    let mut sp = stability_spectrum(m, rotor.damping(), k, count).ok()?;
+    let mut sp = rotor_stability_spectrum(rotor, count).ok()?;
     if rotor.dof_set() != DofSet::Lateral {
         let (ev, scale) = match &mut sp {
             Spectrum::All(ev) => {
@@ -47,8 +46,8 @@ fn growth(rotor: &mut Rotor, speed: f64, count: usize) -> Option<f64> {
                 (ev, big)
             }
             Spectrum::Lowest(ev) => {
-                let tr = |a: &faer::Mat<f64>| (0..a.nrows()).map(|i| a[(i, i)].abs()).sum::<f64>();
-                (ev, (tr(k) / tr(m).max(f64::MIN_POSITIVE)).sqrt())
+                let (tr_m, tr_k) = rotor.sparse_matrices_at(speed).abs_traces();
+                (ev, (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt())
             }
         };
         ev.retain(|z| z.norm() > 1e-6 * scale);
@@ -116,7 +115,8 @@ pub(crate) fn first_crossing(
 mod tests {
     use super::*;
     use crate::fe::{Bearing, Disk, Material, ShaftElement};
-    use crate::modal::modal::dense_spectrum;
+    use crate::modal::modal::{dense_spectrum, stability_spectrum};
+    use crate::system::SecondOrderSystem;
 
     /// A 48-element internally damped shaft (392 states, above the dense limit) with one disk
     /// and damped bearings.

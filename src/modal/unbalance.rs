@@ -5,8 +5,8 @@
 //!
 //! (K(Ω) − Ω² M + i Ω (C(Ω) + Ω G)) Q = F
 //!
-//! on the block-tridiagonal pattern of the rotor (the symbolic factorisation is computed once
-//! and reused; no inverse is formed). Only the requested nodes' responses are kept, so memory is
+//! on the rotor's sparse pattern ([`Rotor::sparse_matrices_at`]: O(nnz) per speed, no dense
+//! matrix; the symbolic factorisation is computed once and reused; no inverse is formed). Only the requested nodes' responses are kept, so memory is
 //! linear in the number of speeds. Reported per node: 0-peak amplitude and phase of x and y
 //! (x = |X| cos(Ωt + arg X)), and the orbit's major semi-axis |F| + |B| (Friswell et al. 2010,
 //! §3.7 and §5.10).
@@ -18,7 +18,7 @@ use crate::linalg::C64;
 use crate::system::{SecondOrderSystem, Status};
 use faer::linalg::solvers::SolveCore;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, Mat};
 use serde::{Deserialize, Serialize};
 
@@ -76,40 +76,6 @@ pub struct UnbalanceResult {
     pub points: Vec<UnbalancePoint>,
 }
 
-/// The sparsity pattern: every node couples to itself, its shaft neighbours and the far end of
-/// its bearings between nodes (blocks of the node size, 4 or 6).
-fn pattern(rotor: &Rotor) -> Vec<(usize, usize)> {
-    let nodes = rotor.nodes();
-    let p = rotor.dofs_per_node();
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for a in 0..nodes {
-        pairs.push((a, a));
-        if a + 1 < nodes {
-            pairs.push((a, a + 1));
-            pairs.push((a + 1, a));
-        }
-    }
-    let links = rotor.bearings().iter().map(|b| (b.node, b.to_node));
-    let axial = rotor.axial_bearings().iter().map(|b| (b.node, b.to_node));
-    for (node, to) in links.chain(axial) {
-        if let Some(t) = to {
-            pairs.push((node, t));
-            pairs.push((t, node));
-        }
-    }
-    pairs.sort_unstable();
-    pairs.dedup();
-    let mut out = Vec::with_capacity(16 * pairs.len());
-    for (a, b) in pairs {
-        for i in 0..p {
-            for j in 0..p {
-                out.push((p * a + i, p * b + j));
-            }
-        }
-    }
-    out
-}
-
 /// The complex force amplitudes at speed Ω.
 fn force(rotor: &Rotor, unbalances: &[Unbalance], speed: f64) -> Vec<C64> {
     let mut f = vec![C64::new(0.0, 0.0); rotor.ndof()];
@@ -130,11 +96,6 @@ pub fn unbalance_response(
     nodes: &[usize],
 ) -> UnbalanceResult {
     let n = rotor.ndof();
-    let entries = pattern(rotor);
-    let triplets: Vec<Triplet<usize, usize, C64>> = entries
-        .iter()
-        .map(|&(i, j)| Triplet::new(i, j, C64::new(1.0, 0.0)))
-        .collect();
     let mut result = UnbalanceResult {
         schema_version: SCHEMA_VERSION,
         kind: "unbalance_response".into(),
@@ -143,28 +104,29 @@ pub fn unbalance_response(
         nodes: nodes.to_vec(),
         points: Vec::with_capacity(speeds.len()),
     };
-    let mut a =
-        SparseColMat::<usize, C64>::try_new_from_triplets(n, n, &triplets).expect("valid pattern");
+    // M, C(Ω), K(Ω) share one pattern at every speed: one symbolic factorisation for all.
+    let first = rotor.sparse_matrices_at(speeds.first().copied().unwrap_or(0.0));
+    let sym = first.mass.symbolic();
+    let pattern = SymbolicSparseColMat::new_checked(
+        n,
+        n,
+        sym.col_ptr().to_vec(),
+        None,
+        sym.row_idx().to_vec(),
+    );
+    let mut a = SparseColMat::new(pattern, vec![C64::new(0.0, 0.0); sym.row_idx().len()]);
     let Ok(symbolic) = SymbolicLu::try_new(a.symbolic()) else {
         result.status = Status::NonFinite {
             at: speeds.first().copied().unwrap_or(0.0),
         };
         return result;
     };
-    let m = rotor.mass();
     let mut rhs = Mat::<C64>::zeros(n, 1);
     for &speed in speeds {
-        let (c, k) = rotor.matrices_at(speed);
-        {
-            let col_ptr: Vec<usize> = a.symbolic().col_ptr().to_vec();
-            let row_idx: Vec<usize> = a.symbolic().row_idx().to_vec();
-            let vals = a.val_mut();
-            for j in 0..n {
-                for p in col_ptr[j]..col_ptr[j + 1] {
-                    let i = row_idx[p];
-                    vals[p] = C64::new(k[(i, j)] - speed * speed * m[(i, j)], speed * c[(i, j)]);
-                }
-            }
+        let s = rotor.sparse_matrices_at(speed);
+        let (m, c, k) = (s.mass.val(), s.damping.val(), s.stiffness.val());
+        for (p, v) in a.val_mut().iter_mut().enumerate() {
+            *v = C64::new(k[p] - speed * speed * m[p], speed * c[p]);
         }
         let lu = match Lu::try_new_with_symbolic(symbolic.clone(), a.as_ref()) {
             Ok(lu) => lu,
