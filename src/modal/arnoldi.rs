@@ -5,8 +5,9 @@
 //!
 //! (A − σI) y = x ⇔ (K + σC + σ²M) y₁ = −M x₂ − (C + σM) x₁,  y₂ = x₁ + σ y₁,
 //!
-//! iterated on the balanced state (q, q̇ / s), s = √(tr K / tr M), so that the velocity part
-//! (≈ |λ| times the displacement) does not dominate the Ritz residual.
+//! iterated on the balanced state (q, q̇ / s), s ≈ the lowest |λ|, so that the velocity part
+//! (≈ |λ| times the displacement) does not dominate the Ritz residual. The shift is σ = 0
+//! unless K is singular (a free rotor), then slightly negative.
 //!
 //! The basis is one contiguous column-major block, orthogonalised by classical Gram–Schmidt
 //! with the DGKS correction (Daniel, Gragg, Kaufman & Stewart 1976: a second pass when the
@@ -139,6 +140,37 @@ impl ShiftInvert {
         );
     }
 
+    /// An estimate of the lowest natural frequency [rad/s] from two steps of inverse iteration
+    /// on K⁻¹M (the operator at σ = 0, C left out): ω² ≈ xᵀMx / xᵀMy, x = K⁻¹M1, y = K⁻¹Mx;
+    /// `None` if it is not a positive finite number.
+    fn lowest_frequency(&mut self) -> Option<f64> {
+        let n = self.n;
+        let (mut x, mut mx) = (vec![1.0; n], vec![0.0; n]);
+        for step in 0..2 {
+            self.mass_times(&x, &mut mx);
+            self.r.copy_from_slice(&mx);
+            self.solve();
+            if step == 0 {
+                x.copy_from_slice(&self.r);
+            }
+        }
+        // x = K⁻¹M1, mx = Mx, r = K⁻¹Mx.
+        let xmx: f64 = x.iter().zip(&mx).map(|(a, b)| a * b).sum();
+        let xmy: f64 = self.r.iter().zip(&mx).map(|(a, b)| a * b).sum();
+        let w = (xmx / xmy).abs().sqrt();
+        (w.is_finite() && w > 0.0).then_some(w)
+    }
+
+    /// out = M x.
+    fn mass_times(&self, x: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..self.n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                out[self.row_idx[p]] += self.m_val[p] * x[j];
+            }
+        }
+    }
+
     /// y = (A − σI)⁻¹ x in the scaled state (q, q̇ / s).
     fn apply(&mut self, x: &[f64], y: &mut [f64]) {
         let n = self.n;
@@ -189,9 +221,11 @@ impl ArnoldiOptions {
 }
 
 /// The `count` eigenpairs of M q̈ + C q̇ + K q = 0 with Im λ > 0 nearest zero, by shift-invert
-/// Arnoldi with a small negative real shift σ (so a free rotor's singular K does no harm) on
-/// the state scaled to x = (q, q̇ / s), s = √(tr K / tr M), which balances the displacement and
-/// velocity parts of the Ritz residual. `None` if K + σC + σ²M is singular or the pairs do
+/// Arnoldi on the state scaled to x = (q, q̇ / s), which balances the displacement and velocity
+/// parts of the Ritz residual. The shift is σ = 0 with s the lowest natural frequency
+/// estimated by inverse iteration; if K is singular (a free rotor) a small negative σ =
+/// −1e-4 s with s = √(tr K / tr M) (a scale that grows as h⁻² on fine meshes, so there σ = 0
+/// converges much faster). `None` if K + σC + σ²M is singular or the pairs do
 /// not converge in the whole state space.
 pub fn eigenpairs(
     a: &SparseMatrices,
@@ -218,10 +252,17 @@ fn run(
     spectrum: bool,
 ) -> Option<Eigenpairs> {
     let n = a.order();
-    let (tr_m, tr_k) = a.abs_traces();
-    let scale = (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3);
-    let sigma = -1e-4 * scale;
-    let mut op = ShiftInvert::new(a, sigma, scale)?;
+    let mut op = match ShiftInvert::new(a, 0.0, 1.0) {
+        Some(mut op) => {
+            op.scale = op.lowest_frequency().unwrap_or_else(|| trace_scale(a));
+            op
+        }
+        None => {
+            let scale = trace_scale(a);
+            ShiftInvert::new(a, -1e-4 * scale, scale)?
+        }
+    };
+    let sigma = op.sigma;
     let dim = 2 * n;
     let mut size = options.start_size.max(2 * count + 2).min(dim);
     let mut krylov = Krylov::new(dim, size);
@@ -247,6 +288,13 @@ fn run(
         }
         size = (size + options.step.max(1)).min(dim);
     }
+}
+
+/// √(tr K / tr M) [rad/s]: a frequency scale of the whole spectrum (between the lowest and the
+/// highest modes; near the highest on a fine mesh, where tr K grows as h⁻⁴).
+fn trace_scale(a: &SparseMatrices) -> f64 {
+    let (tr_m, tr_k) = a.abs_traces();
+    (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt().max(1e-3)
 }
 
 /// An Arnoldi factorisation A V_m = V_m H_m + β v_{m+1} e_mᵀ.
