@@ -479,7 +479,7 @@ fn edited(header: &str, key: &str, value: &str) -> (String, usize) {
 #[test]
 fn unsupported_ross_elements_are_rejected_at_their_key() {
     let cases = [
-        ("ShaftElement_ShaftElement 2", "torque", "10.0", "torque"),
+        ("ShaftElement_ShaftElement 2", "torque", "nan", "finite"),
         (
             "ShaftElement_ShaftElement 5",
             "shear_method_calc",
@@ -551,7 +551,7 @@ fn ross_model_in_a_study_file() {
     );
     assert!(!out.exists());
     // Unsupported element: at the ROSS file's line.
-    let (text, line) = edited("ShaftElement_ShaftElement 2", "torque", "10.0");
+    let (text, line) = edited("ShaftElement_ShaftElement 2", "torque", "nan");
     std::fs::write(tmp.path().join("rotor/c.toml"), &text).unwrap();
     let o = run(&out);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -314,9 +314,10 @@ fn proportional_damping_gives_the_classical_modal_damping_ratios() {
     }
 }
 
-/// What the ROSS import still refuses: shaft `torque`, negative α or β (exit 2 at the key).
+/// What the ROSS import still refuses at the element's key: negative α or β, a non-finite
+/// torque (exit 2 at the key).
 #[test]
-fn torque_and_negative_damping_are_rejected_at_their_key() {
+fn negative_damping_and_non_finite_torque_are_rejected_at_their_key() {
     let path = format!(
         "{}/tests/data/ross/compressor_damped.toml",
         env!("CARGO_MANIFEST_DIR")
@@ -325,7 +326,7 @@ fn torque_and_negative_damping_are_rejected_at_their_key() {
     let header = "[\"ShaftElement_ShaftElement 5\"]";
     let h = text.find(header).unwrap();
     for (key, value, what) in [
-        ("torque", "10.0", "torque"),
+        ("torque", "inf", "finite"),
         ("alpha", "-1.0", "negative"),
         ("beta", "-1e-5", "negative"),
     ] {

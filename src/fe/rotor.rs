@@ -180,7 +180,7 @@ fn assemble<S: Sink>(
             &mut k,
             per_node,
             e,
-            &(el.stiffness() + el.geometric_stiffness()),
+            &(el.stiffness() + el.geometric_stiffness() + el.torque_stiffness()),
         );
         add8(&mut g, per_node, e, &el.gyroscopic());
         if el.internal_damping != 0.0 {

@@ -151,6 +151,9 @@ pub struct ShaftElement {
     pub effects: ShaftEffects,
     /// Constant axial force P [N], tension positive (ROSS `axial_force`).
     pub axial_force: f64,
+    /// Constant torque T [N·m] carried by the element (ROSS `torque`): the non-symmetric
+    /// stiffness [`ShaftElement::torque_stiffness`].
+    pub torque: f64,
     /// Viscous internal damping η [s]: rotating-frame damping η K.
     pub internal_damping: f64,
     /// Mass-proportional damping factor α [1/s] (ROSS `alpha`): stationary damping α M_e.
@@ -193,6 +196,7 @@ impl ShaftElement {
             material,
             effects: ShaftEffects::default(),
             axial_force: 0.0,
+            torque: 0.0,
             internal_damping: 0.0,
             alpha: 0.0,
             beta: 0.0,
@@ -538,9 +542,59 @@ impl ShaftElement {
         self.alpha != 0.0 || self.beta != 0.0
     }
 
-    /// Stationary proportional damping of the lateral DOFs, α M + β (K + K_geo) [N·s/m].
+    /// Stationary proportional damping of the lateral DOFs, α M + β (K + K_geo + K_T) [N·s/m]
+    /// (K_T the torque stiffness, as ROSS 3.0.0's `alpha M() + beta K()`).
     pub fn proportional_damping_matrix(&self) -> Mat8 {
-        self.mass() * self.alpha + (self.stiffness() + self.geometric_stiffness()) * self.beta
+        self.mass() * self.alpha
+            + (self.stiffness() + self.geometric_stiffness() + self.torque_stiffness()) * self.beta
+    }
+
+    /// Stiffness of the constant torque T [N·m] ([`ShaftElement::torque`]) over the lateral
+    /// DOFs [N/m, N, N·m], non-symmetric, zero when T = 0:
+    ///
+    /// K_T = (T / L) (a bᵀ + b aᵀ + c dᵀ + d cᵀ) + (T / 2) (s_x dᵀ − s_y bᵀ),
+    ///
+    /// with the element-difference vectors a = e(x2) − e(x1), b = e(θx2) − e(θx1),
+    /// c = e(y2) − e(y1), d = e(θy2) − e(θy1) and the sums s_x = e(θx1) + e(θx2),
+    /// s_y = e(θy1) + e(θy2) (e(·) the unit vector of that element DOF). Its quadratic form is
+    /// 2 T (Δx Δθx + Δy Δθy) / L + T (θ̄x Δθy − θ̄y Δθx) (Δ: right minus left, θ̄: mean); the
+    /// last term is T ∫ (x′ y″ − y′ x″) dz with the section rotations (θy = x′, θx = −y′)
+    /// interpolated linearly. The skew part, ±T/2 between θx and θy at each node, cancels at a
+    /// node shared by two elements with the same T and remains at the ends of the torqued
+    /// span, where the end moments make the load non-conservative.
+    ///
+    /// This is ROSS 3.0.0's `Ktq` of `ShaftElement.K()` (`Ktq × torque / L`), mapped from
+    /// ROSS's node order [x, y, z, α, β, θ] (α = θx, β = θy, the same signs) onto whirl's
+    /// [x, y, θx, θy]; it does not depend on the section or on φ and couples no axial or
+    /// torsional DOF. On a pinned–pinned span it gives the static critical torque of
+    /// Greenhill (1883), T_cr = 2π E I / L (Timoshenko & Gere, *Theory of Elastic
+    /// Stability*, 1961, §2.15), converging as O(h⁴) with the element size h (checked in
+    /// tests/ross_torque.rs).
+    pub fn torque_stiffness(&self) -> Mat8 {
+        let mut k = Mat8::zeros();
+        let t = self.torque;
+        if t == 0.0 {
+            return k;
+        }
+        // Element DOFs: [x1, y1, θx1, θy1, x2, y2, θx2, θy2].
+        let diff = |i: usize| {
+            let mut v = nalgebra::SVector::<f64, 8>::zeros();
+            v[i] = -1.0;
+            v[i + 4] = 1.0;
+            v
+        };
+        let sum = |i: usize| {
+            let mut v = nalgebra::SVector::<f64, 8>::zeros();
+            v[i] = 1.0;
+            v[i + 4] = 1.0;
+            v
+        };
+        let (a, c, b, d) = (diff(0), diff(1), diff(2), diff(3));
+        let (sx, sy) = (sum(2), sum(3));
+        k += (a * b.transpose() + b * a.transpose() + c * d.transpose() + d * c.transpose())
+            * (t / self.length);
+        k += (sx * d.transpose() - sy * b.transpose()) * (t / 2.0);
+        k
     }
 
     /// Circulatory stiffness per unit speed, η K_c (multiplied by Ω) [N·s/m].
@@ -714,6 +768,41 @@ mod tests {
             ]) * (e.axial_force / (30.0 * l));
             assert!((e.plane_geometric() - eb).norm() < 1e-14 * eb.norm());
         }
+    }
+
+    #[test]
+    fn torque_stiffness_has_the_stated_quadratic_form_and_end_skew() {
+        // qᵀ K_T q = 2T(Δx Δθx + Δy Δθy)/L + T(θ̄x Δθy − θ̄y Δθx) for random q; the skew part is
+        // ±T/2 between θx and θy at each node, opposite at the two nodes (so it cancels where
+        // two equal-torque elements meet); no entry without T.
+        let mut e = ShaftElement::tapered(0.2, 0.06, 0.01, 0.05, 0.0, steel());
+        assert_eq!(e.torque_stiffness(), Mat8::zeros());
+        e.torque = 3e4;
+        let (t, l) = (e.torque, e.length);
+        let k = e.torque_stiffness();
+        for seed in 0..5 {
+            let q = SVector::<f64, 8>::from_fn(|i, _| ((i * 7 + seed * 3) as f64).sin());
+            let (dx, dy, dtx, dty) = (q[4] - q[0], q[5] - q[1], q[6] - q[2], q[7] - q[3]);
+            let (mtx, mty) = ((q[2] + q[6]) / 2.0, (q[3] + q[7]) / 2.0);
+            let want = 2.0 * t * (dx * dtx + dy * dty) / l + t * (mtx * dty - mty * dtx);
+            let got = (q.transpose() * k * q)[0];
+            assert!((got - want).abs() < 1e-12 * t, "{got} vs {want}");
+        }
+        let skew = (k - k.transpose()) * 0.5;
+        let mut want = Mat8::zeros();
+        for (tx, ty, sign) in [(2, 3, -1.0), (6, 7, 1.0)] {
+            want[(tx, ty)] = sign * t / 2.0;
+            want[(ty, tx)] = -sign * t / 2.0;
+        }
+        assert!((skew - want).norm() < 1e-12 * t);
+        // β K_e includes the torque term (ROSS's `beta K()`).
+        e.beta = 1e-5;
+        let c = e.proportional_damping_matrix();
+        let no_torque = ShaftElement {
+            torque: 0.0,
+            ..e.clone()
+        };
+        assert!((c - no_torque.proportional_damping_matrix() - k * 1e-5).norm() < 1e-12);
     }
 
     #[test]

@@ -37,12 +37,12 @@ fn differs(a: f64, b: f64) -> bool {
 ///   speeds, linear with the end slope outside ([`Coefficient::Pchip`]).
 ///
 /// Tapered elements (`idl ≠ idr` or `odl ≠ odr`) become tapered [`ShaftElement`]s. A shaft
-/// element's `axial_force` [N] and proportional damping `alpha` [1/s], `beta` [s] (C_e =
-/// α M_e + β K_e, ROSS's `ShaftElement.C`) carry over ([`ShaftElement::axial_force`],
-/// [`ShaftElement::alpha`], [`ShaftElement::beta`]; α, β ≥ 0).
+/// element's `axial_force` [N], `torque` [N·m] and proportional damping `alpha` [1/s], `beta`
+/// [s] (C_e = α M_e + β K_e, ROSS's `ShaftElement.C`) carry over
+/// ([`ShaftElement::axial_force`], [`ShaftElement::torque`], [`ShaftElement::alpha`],
+/// [`ShaftElement::beta`]; α, β ≥ 0).
 ///
-/// Rejected (whirl has no equivalent), naming the element and key: shaft
-/// `torque`, a shear formula other than Cowper's, rotor-level `[parameters]` damping
+/// Rejected (whirl has no equivalent), naming the element and key: a shear formula other than Cowper's, rotor-level `[parameters]` damping
 /// (`default_damping_ratio`, `alpha`, `beta`), non-zero bearing mass coefficients
 /// (`mxx … myy`), an `interpolation` other than "pchip", anisotropic point masses (`mx ≠ my`),
 /// and disks or bearings on nodes the shaft does not have.
@@ -88,20 +88,11 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
     let mut elements = Vec::with_capacity(r.shaft.len());
     for s in &r.shaft {
         let t = s.table.as_str();
-        if s.torque != 0.0 {
-            return Err(fail(
-                t,
-                "torque",
-                format!(
-                    "torque [N m] = {} is not supported by the ROSS import (expected 0)",
-                    s.torque
-                ),
-            ));
-        }
         for (key, v) in [
             ("alpha", s.alpha),
             ("beta", s.beta),
             ("axial_force", s.axial_force),
+            ("torque", s.torque),
         ] {
             if !v.is_finite() {
                 return Err(fail(t, key, format!("expected a finite number, found {v}")));
@@ -164,6 +155,7 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
             gyroscopic: s.gyroscopic,
         };
         el.axial_force = s.axial_force;
+        el.torque = s.torque;
         el.alpha = s.alpha;
         el.beta = s.beta;
         elements.push((s.n, el));
