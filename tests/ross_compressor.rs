@@ -511,12 +511,32 @@ fn unsupported_ross_elements_are_rejected_at_their_key() {
         );
         assert!(msg.contains(what), "{msg}");
     }
-    // Rotor-level damping of ROSS 3.x files.
-    let (text, _) = edited("ShaftElement_ShaftElement 0", "L", "0.0355");
-    let text = text.replace("[parameters]\n", "[parameters]\nalpha = 2.0\n");
-    let e = load("c.toml", &text).unwrap_err();
-    assert_eq!(e.line, 9, "{e}");
-    assert!(e.to_string().contains("[parameters] `alpha`"), "{e}");
+    // Rotor-level damping of ROSS 3.x files that ROSS 3.0.0 would not apply as written (a
+    // default ratio without modal ratios: no effect in ROSS), or that whirl cannot represent
+    // (modal damping ratios); rotor-level alpha, beta are imported (tests/ross_damping.rs).
+    for (line, key, what) in [
+        (
+            "default_damping_ratio = 0.05",
+            "default_damping_ratio",
+            "no effect",
+        ),
+        (
+            "modal_damping_ratio = [0.02, 0.03]",
+            "modal_damping_ratio",
+            "modal damping",
+        ),
+        ("beta = -1e-5", "beta", "negative"),
+    ] {
+        let (text, _) = edited("ShaftElement_ShaftElement 0", "L", "0.0355");
+        let text = text.replace("[parameters]\n", &format!("[parameters]\n{line}\n"));
+        let e = load("c.toml", &text).unwrap_err();
+        assert_eq!(e.line, 9, "{e}");
+        assert!(
+            e.to_string().contains(&format!("[parameters] `{key}`")),
+            "{e}"
+        );
+        assert!(e.to_string().contains(what), "{e}");
+    }
 }
 
 /// `[model] kind = "ross"` through the real binary: the path is relative to the study file's

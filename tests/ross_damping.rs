@@ -21,6 +21,19 @@
 //! The script also checks that ROSS's element `C()` is `alpha M() + beta K()` (difference 0)
 //! and that every element carries the three values.
 //!
+//! Rotor-level damping (`[parameters]` `alpha`, `beta`): `tests/data/ross/
+//! compressor_rotor_damped.toml` is the compressor with `torque = 2e5` [N·m] and
+//! `axial_force = -2e5` [N] on all 91 shaft elements (element `alpha`, `beta` 0) and
+//! `[parameters] alpha = 2.0, beta = 1e-05` (made by `/work/refs/make_compressor_torque.py`).
+//! ROSS 3.0.0 computed with `/work/refs/ross_torque.py` (raw output
+//! `/work/refs/ross_torque.json`) `run_modal` and the dense eigenvalues of its state matrix at
+//! 0 and 628.3185307179587 rad/s ([`ROTOR_MODAL`], [`ROTOR_EXACT`], [`ROTOR_TORSIONAL_AXIAL`]),
+//! and checked: ROSS's C₀ is α M₀ + β K₀ to 1.9e-16 relative with K₀ the sum of the shaft,
+//! disk and point-mass `K()` (the torque and axial-force terms included, no bearings);
+//! `default_damping_ratio = 0.05` alone leaves C₀ = 0 (it acts only with
+//! `modal_damping_ratio`); element `alpha` with rotor-level `alpha` warns ("More than one type
+//! of damping was provided…") and C₀ is the rotor-level α M₀ alone (difference 3.6e-15).
+//!
 //! # Tolerances
 //!
 //! Both codes build the same element matrices (the Timoshenko geometric stiffness of the axial
@@ -168,12 +181,116 @@ const ROSS_AXIAL: [(f64, f64, f64); 2] = [
     (13840.384958728944, 13807.161031721233, 0.436143349850726),
 ];
 
+/// ROSS 3.0.0 `run_modal(speed, num_modes=24)` on the compressor with rotor-level α, β (and
+/// torque, axial force), the lateral modes of the first 12: (speed, [(wn, wd, log_dec)]).
+#[allow(clippy::type_complexity)]
+const ROTOR_MODAL: [(f64, [(f64, f64, f64); 10]); 2] = [
+    (
+        0.0,
+        [
+            (1029.8642107998692, 1010.174127244678, 1.2465984178501517), // Backward
+            (1056.1317655955186, 1037.5060831745648, 1.1959033814564881), // Forward
+            (2220.2637870425174, 2207.079396514752, 0.6878021590813588), // Forward
+            (2242.7534345698896, 2227.2828084048506, 0.7418463625587383), // Backward
+            (3354.7999695436147, 3307.7870911198233, 1.0630952801258284), // Mixed
+            (3415.6155004855905, 3365.775647869178, 1.0852816917193222), // Backward
+            (4888.549351430105, 4636.355657482937, 2.1003930030370386),  // Backward
+            (5084.2096223634435, 4791.339090630355, 2.2301877005165),    // Forward
+            (6854.703916072446, 6171.446734290212, 3.037337375670808),   // Mixed
+            (7553.82982284341, 6526.652762612689, 3.6611775159817372),   // Mixed
+        ],
+    ),
+    (
+        628.3185307179587,
+        [
+            (1906.542019951716, 973.7050425673053, 10.57718735091132), // Mixed
+            (1844.4316994133437, 977.4403548614878, 10.05461956970173), // Backward
+            (1025.6296950523574, 990.3470957316332, 1.6920589380571425), // Backward
+            (1044.6806542975219, 1032.9889018250888, 0.948008556035948), // Forward
+            (1917.79926971618, 1278.9012863969388, 7.02117149672356),  // Backward
+            (2006.0086609412765, 1314.6499883584681, 7.241583639024661), // Forward
+            (2219.8804601377283, 2200.005904089668, 0.8464675077099272), // Backward
+            (2264.8160637475326, 2249.6250137831767, 0.7314179706998806), // Forward
+            (3701.6890058156314, 3632.3401416680786, 1.233628374857947), // Backward
+            (3826.505068653602, 3761.490349010752, 1.1732465708077513), // Forward
+        ],
+    ),
+];
+
+/// The same modes from the dense eigenvalues of ROSS 3.0.0's state matrix (its M, K(Ω),
+/// C(Ω) = C₀ + C_b(Ω), G).
+#[allow(clippy::type_complexity)]
+const ROTOR_EXACT: [(f64, [(f64, f64, f64); 10]); 2] = [
+    (
+        0.0,
+        [
+            (1029.864210731032, 1010.1741271846454, 1.2465984176061529), // rel to run_modal 6.7e-11
+            (1056.1317655371545, 1037.5060831181888, 1.195903381424874), // rel to run_modal 5.5e-11
+            (2220.2637878403525, 2207.0793973568284, 0.6878021577923347), // rel to run_modal 3.6e-10
+            (2242.7534348317445, 2227.282808611963, 0.7418463638411722), // rel to run_modal 1.2e-10
+            (3354.799972528372, 3307.7870940658922, 1.0630952800895803), // rel to run_modal 8.9e-10
+            (3415.615499598295, 3365.775646637072, 1.0852816957012077),  // rel to run_modal 2.6e-10
+            (4888.549350918793, 4636.35566094616, 2.1003929852426335),   // rel to run_modal 1.0e-10
+            (5084.20961512411, 4791.339074301591, 2.2301877400634127),   // rel to run_modal 1.4e-09
+            (6854.7039138661785, 6171.446732016939, 3.037337376416301),  // rel to run_modal 3.2e-10
+            (7553.829803881171, 6526.6527707555315, 3.6611774617018695), // rel to run_modal 2.5e-09
+        ],
+    ),
+    (
+        628.3185307179587,
+        [
+            (1906.5420197810236, 973.7050428998591, 10.577187344742967), // rel to run_modal 9.0e-11
+            (1844.4316992065774, 977.4403547846465, 10.054619569233541), // rel to run_modal 1.1e-10
+            (1025.6296950523551, 990.347095731041, 1.6920589380720488),  // rel to run_modal 2.2e-15
+            (1044.6806542967856, 1032.9889018246054, 0.9480085560258705), // rel to run_modal 7.0e-13
+            (1917.7992697225238, 1278.901286503233, 7.021171495714498), // rel to run_modal 3.3e-12
+            (2006.008660978847, 1314.6499882844366, 7.241583639977178), // rel to run_modal 1.9e-11
+            (2219.8804600518847, 2200.005903987748, 0.8464675080735136), // rel to run_modal 3.9e-11
+            (2264.8160638238846, 2249.6250138657283, 0.7314179705366631), // rel to run_modal 3.4e-11
+            (3701.6890081070105, 3632.3401438319024, 1.23362837563228), // rel to run_modal 6.2e-10
+            (3826.5050702447625, 3761.4903506317924, 1.173246570280863), // rel to run_modal 4.2e-10
+        ],
+    ),
+];
+
+/// ROSS 3.0.0's torsional and axial modes of the rotor-level damped compressor (dense
+/// eigenvalues; the same at 0 and 628.32 rad/s to 1e-12): (whirl, wn, wd, log_dec). Their log
+/// decrements differ from the element-level case ([`ROSS_TORSIONAL`]: 0.106741 against
+/// 0.106858 at 3341 rad/s) because ROSS's M₀ includes the disks, whose polar inertia then
+/// carries α Ip on θz.
+const ROTOR_TORSIONAL_AXIAL: [(Whirl, f64, f64, f64); 4] = [
+    (
+        Whirl::Torsional,
+        3341.041265771137,
+        3340.5581939541325,
+        0.10685796416800988,
+    ),
+    (
+        Whirl::Torsional,
+        5596.3460096495355,
+        5594.126592773154,
+        0.17700732319712836,
+    ),
+    (
+        Whirl::Axial,
+        7830.449684297856,
+        7824.406493755457,
+        0.24699385497318527,
+    ),
+    (
+        Whirl::Torsional,
+        8719.122230096973,
+        8710.788911904265,
+        0.2749026635113513,
+    ),
+];
+
 /// [`reference_modes::lateral_modes_match`] at every speed of `reference`; the largest
 /// relative differences over all of them.
 #[allow(clippy::type_complexity)]
 fn lateral_modes_match(
     rotor: &mut Rotor,
-    reference: &[(f64, [(f64, f64, f64); 10]); 3],
+    reference: &[(f64, [(f64, f64, f64); 10])],
     tol: [f64; 2],
 ) -> [f64; 3] {
     let mut worst = [0.0f64; 3];
@@ -272,46 +389,56 @@ fn proportional_damping_gives_the_classical_modal_damping_ratios() {
         let keep: Vec<usize> = (0..r.ndof())
             .filter(|&i| !((i / 4 == 0 || i / 4 == n) && i % 4 < 2))
             .collect();
-        let sub = |a: &faer::Mat<f64>| {
-            nalgebra::DMatrix::from_fn(keep.len(), keep.len(), |i, j| a[(keep[i], keep[j])])
-        };
-        let (m, c, k) = (sub(r.mass()), sub(r.damping()), sub(r.stiffness()));
-        // Undamped ω_k² and modes V from the symmetric problem A = L⁻¹ K L⁻ᵀ (M = L Lᵀ).
-        let l = m.clone().cholesky().unwrap().l();
-        let li = l.try_inverse().unwrap();
-        let sym = |x: &nalgebra::DMatrix<f64>| {
-            let y = &li * x * li.transpose();
-            (&y + y.transpose()) * 0.5
-        };
-        let eig = sym(&k).symmetric_eigen();
-        let mut w2: Vec<f64> = eig.eigenvalues.iter().copied().collect();
-        w2.sort_by(|a, b| a.total_cmp(b));
-        // Damped eigenvalues of the balanced first-order form of M q̈ + C q̇ + K q = 0 in
-        // y = (A^½ Lᵀ q, Lᵀ q̇): [0, A^½; −A^½, −L⁻¹ C L⁻ᵀ], whose norm is ω_max (not ω_max², as
-        // the plain [0, I; −M⁻¹K, −M⁻¹C], which loses ~1e-6 on the lowest modes to rounding).
-        let nk = keep.len();
-        let root = &eig.eigenvectors
-            * nalgebra::DMatrix::from_diagonal(&eig.eigenvalues.map(f64::sqrt))
-            * eig.eigenvectors.transpose();
-        let mut s = nalgebra::DMatrix::<f64>::zeros(2 * nk, 2 * nk);
-        s.view_mut((0, nk), (nk, nk)).copy_from(&root);
-        s.view_mut((nk, 0), (nk, nk)).copy_from(&(-&root));
-        s.view_mut((nk, nk), (nk, nk)).copy_from(&(-sym(&c)));
-        let lam = s.complex_eigenvalues();
-        for j in 0..8 {
-            // Each bending frequency twice (x–z and y–z planes).
-            let w = w2[2 * j].sqrt();
-            let zeta = alpha / (2.0 * w) + beta * w / 2.0;
-            let want = nalgebra::Complex::new(-zeta * w, w * (1.0 - zeta * zeta).sqrt());
-            let got = lam
-                .iter()
-                .min_by(|a, b| (*a - want).norm().total_cmp(&(*b - want).norm()))
-                .unwrap();
-            let e = (got - want).norm() / want.norm();
-            eprintln!("α {alpha} β {beta}: ω {w:10.3} ζ {zeta:.4}: rel {e:.1e}");
-            assert!(e < 1e-11, "mode {j}: {got} vs {want}");
-        }
+        let worst = classical_damping_error(&r, &keep, alpha, beta);
+        assert!(worst < 1e-11);
     }
+}
+
+/// The largest relative distance, over the first 8 bending modes of `r` restricted to the DOFs
+/// `keep` (at its current speed), between the damped eigenvalues of its M, C, K and the
+/// classical λ = −ζ ω ± i ω √(1 − ζ²), ζ = α / (2ω) + β ω / 2, of the undamped ω_k of (M, K).
+fn classical_damping_error(r: &Rotor, keep: &[usize], alpha: f64, beta: f64) -> f64 {
+    let sub = |a: &faer::Mat<f64>| {
+        nalgebra::DMatrix::from_fn(keep.len(), keep.len(), |i, j| a[(keep[i], keep[j])])
+    };
+    let (m, c, k) = (sub(r.mass()), sub(r.damping()), sub(r.stiffness()));
+    // Undamped ω_k² and modes V from the symmetric problem A = L⁻¹ K L⁻ᵀ (M = L Lᵀ).
+    let l = m.clone().cholesky().unwrap().l();
+    let li = l.try_inverse().unwrap();
+    let sym = |x: &nalgebra::DMatrix<f64>| {
+        let y = &li * x * li.transpose();
+        (&y + y.transpose()) * 0.5
+    };
+    let eig = sym(&k).symmetric_eigen();
+    let mut w2: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+    w2.sort_by(|a, b| a.total_cmp(b));
+    // Damped eigenvalues of the balanced first-order form of M q̈ + C q̇ + K q = 0 in
+    // y = (A^½ Lᵀ q, Lᵀ q̇): [0, A^½; −A^½, −L⁻¹ C L⁻ᵀ], whose norm is ω_max (not ω_max², as
+    // the plain [0, I; −M⁻¹K, −M⁻¹C], which loses ~1e-6 on the lowest modes to rounding).
+    let nk = keep.len();
+    let root = &eig.eigenvectors
+        * nalgebra::DMatrix::from_diagonal(&eig.eigenvalues.map(f64::sqrt))
+        * eig.eigenvectors.transpose();
+    let mut s = nalgebra::DMatrix::<f64>::zeros(2 * nk, 2 * nk);
+    s.view_mut((0, nk), (nk, nk)).copy_from(&root);
+    s.view_mut((nk, 0), (nk, nk)).copy_from(&(-&root));
+    s.view_mut((nk, nk), (nk, nk)).copy_from(&(-sym(&c)));
+    let lam = s.complex_eigenvalues();
+    let mut worst = 0.0f64;
+    for j in 0..8 {
+        // Each bending frequency twice (x–z and y–z planes).
+        let w = w2[2 * j].sqrt();
+        let zeta = alpha / (2.0 * w) + beta * w / 2.0;
+        let want = nalgebra::Complex::new(-zeta * w, w * (1.0 - zeta * zeta).sqrt());
+        let got = lam
+            .iter()
+            .min_by(|a, b| (*a - want).norm().total_cmp(&(*b - want).norm()))
+            .unwrap();
+        let e = (got - want).norm() / want.norm();
+        eprintln!("α {alpha} β {beta}: ω {w:10.3} ζ {zeta:.4}: rel {e:.1e}");
+        worst = worst.max(e);
+    }
+    worst
 }
 
 /// What the ROSS import still refuses at the element's key: negative α or β, a non-finite
@@ -341,6 +468,183 @@ fn negative_damping_and_non_finite_torque_are_rejected_at_their_key() {
             msg.contains("ShaftElement 5") && msg.contains(&format!("`{key}`")),
             "{msg}"
         );
+        assert!(msg.contains(what), "{msg}");
+    }
+}
+
+fn rotor_damped_compressor(dofs: DofSet) -> Rotor {
+    let path = format!(
+        "{}/tests/data/ross/compressor_rotor_damped.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    load_with(&path, &text, dofs).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Rotor-level `[parameters]` α, β: the imported rotor's C is C_b(Ω) + α M₀ + β K₀ (M₀, K₀
+/// without bearings, K₀ with the torque and axial-force terms; checked entry by entry against
+/// the same file without `[parameters]` damping), and its lateral modes match ROSS 3.0.0 at
+/// rest and at 6000 rev/min: `run_modal` to 1e-8 (ω) and 1e-7 (log dec), the exact
+/// eigenvalues of ROSS's matrices to 1e-9 and 1e-8 (as [`damped_compressor_modes_match_ross`]).
+#[test]
+fn rotor_level_damping_of_the_compressor_matches_ross() {
+    let mut rotor = rotor_damped_compressor(DofSet::Lateral);
+    for (_, e) in rotor.elements() {
+        assert_eq!((e.alpha, e.beta), (0.0, 0.0));
+        assert_eq!((e.torque, e.axial_force), (2e5, -2e5));
+    }
+    let path = format!(
+        "{}/tests/data/ross/compressor_rotor_damped.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let plain = load("p.toml", &text.replace("alpha = 2.0\nbeta = 1e-05\n", "")).unwrap();
+    let free = Rotor::with_element_nodes(rotor.elements().to_vec(), rotor.disks().to_vec(), vec![])
+        .unwrap();
+    let (_, k0) = free.matrices_at(0.0);
+    for speed in [0.0, 628.3185307179587] {
+        let (c, k) = rotor.matrices_at(speed);
+        let (cp, kp) = plain.matrices_at(speed);
+        for i in 0..rotor.ndof() {
+            for j in 0..rotor.ndof() {
+                let want = cp[(i, j)] + 2.0 * free.mass()[(i, j)] + 1e-5 * k0[(i, j)];
+                assert!(
+                    (c[(i, j)] - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "C ({i}, {j})"
+                );
+                assert_eq!(k[(i, j)], kp[(i, j)]);
+            }
+        }
+    }
+    let exact = lateral_modes_match(&mut rotor, &ROTOR_EXACT, [1e-9, 1e-8]);
+    eprintln!(
+        "rotor-level damping, against ROSS's exact eigenvalues (wn, wd, log dec): {:.1e} {:.1e} \
+         {:.1e}",
+        exact[0], exact[1], exact[2]
+    );
+    let worst = lateral_modes_match(&mut rotor, &ROTOR_MODAL, [1e-8, 1e-7]);
+    eprintln!(
+        "rotor-level damping, against ROSS's run_modal (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
+/// With 6 DOF per node the rotor-level C₀ damps the torsional and axial modes too (α M₀ + β K₀
+/// on z and θz, M₀ with the disks' mass and polar inertia): ω_n, ω_d to 1e-8 and log
+/// decrements to 1e-7 of ROSS's dense eigenvalues at 0 and 628.32 rad/s; the lateral modes
+/// still match ROSS's exact eigenvalues (1e-8, 1e-7 on the 336-DOF path).
+#[test]
+fn rotor_level_damping_with_axial_and_torsional_dofs_matches_ross() {
+    let mut rotor = rotor_damped_compressor(DofSet::LateralAxialTorsional);
+    for speed in [0.0, 628.3185307179587] {
+        let ours = modal(&mut rotor, speed, &ModalOptions { modes: 28 }).points;
+        for (whirl, wn, wd, ld) in ROTOR_TORSIONAL_AXIAL {
+            let m = ours
+                .iter()
+                .filter(|m| m.whirl == whirl)
+                .min_by(|a, b| {
+                    rel(a.natural_frequency, wn).total_cmp(&rel(b.natural_frequency, wn))
+                })
+                .unwrap_or_else(|| panic!("{speed}: no {whirl:?} mode"));
+            let e = [
+                rel(m.natural_frequency, wn),
+                rel(m.damped_frequency, wd),
+                rel(m.log_dec, ld),
+            ];
+            eprintln!(
+                "{speed:8.3} {whirl:?} wn {wn:.6}: rel {:.1e} {:.1e} {:.1e}",
+                e[0], e[1], e[2]
+            );
+            assert!(e[0] < 1e-8 && e[1] < 1e-8, "{speed}: {whirl:?} {m:?}");
+            assert!(e[2] < 1e-7, "{speed}: {whirl:?} {m:?}");
+        }
+    }
+    let w = lateral_modes_match(&mut rotor, &ROTOR_EXACT, [1e-8, 1e-7]);
+    eprintln!(
+        "6 DOF, rotor-level damping, lateral against ROSS's exact eigenvalues: {:.1e} {:.1e} \
+         {:.1e}",
+        w[0], w[1], w[2]
+    );
+}
+
+/// A ROSS file of a uniform steel shaft (16 elements, 1 m, 50/20 mm, gyroscopic off, no
+/// bearings) with `[parameters]` α, β.
+fn ross_shaft(alpha: f64, beta: f64) -> String {
+    let mut t =
+        format!("ross_version = \"3.0.0\"\n\n[parameters]\nalpha = {alpha:?}\nbeta = {beta:?}\n");
+    for i in 0..16 {
+        t += &format!(
+            "\n[\"ShaftElement_ShaftElement {i}\"]\nL = 0.0625\nidl = 0.02\nodl = 0.05\n\
+             idr = 0.02\nodr = 0.05\nn = {i}\naxial_force = 0\ntorque = 0\n\
+             shear_effects = true\nrotary_inertia = true\ngyroscopic = false\n\
+             shear_method_calc = \"cowper\"\nalpha = 0.0\nbeta = 0.0\n\n\
+             [\"ShaftElement_ShaftElement {i}\".material]\nrho = 7810.0\nE = 211e9\n\
+             G_s = 81.2e9\n"
+        );
+    }
+    t
+}
+
+/// Rotor-level proportional damping is classical: the shaft of [`ross_shaft`] imported with
+/// `[parameters]` α, β, pinned–pinned (x, y held at both ends by deleting those DOFs, so no
+/// bearing stiffness is missing from β K₀), at rest, has λ = −ζ ω ± i ω √(1 − ζ²) with ζ_k =
+/// α / (2 ω_k) + β ω_k / 2 (Rayleigh 1877; Caughey 1960) on its first 8 bending modes, for β
+/// only, α only and both: to 1e-11 relative, as the element-level test
+/// [`proportional_damping_gives_the_classical_modal_damping_ratios`] (same balanced dense
+/// eigen-solve; observed ≤ 3e-13).
+#[test]
+fn rotor_level_damping_gives_the_classical_modal_damping_ratios() {
+    for (alpha, beta) in [(0.0, 2e-5), (40.0, 0.0), (15.0, 1e-5)] {
+        let r = load("shaft.toml", &ross_shaft(alpha, beta)).unwrap_or_else(|e| panic!("{e}"));
+        let n = 16;
+        let keep: Vec<usize> = (0..r.ndof())
+            .filter(|&i| !((i / 4 == 0 || i / 4 == n) && i % 4 < 2))
+            .collect();
+        let worst = classical_damping_error(&r, &keep, alpha, beta);
+        eprintln!("rotor-level α {alpha} β {beta}: largest rel {worst:.1e}");
+        assert!(worst < 1e-11);
+    }
+}
+
+/// Both levels at once, and what ROSS 3.0.0 would not apply, are refused at `[parameters]`:
+/// rotor-level α with the elements' own α, β (ROSS keeps the rotor level only, with a
+/// warning), `default_damping_ratio` alone (no effect in ROSS), `modal_damping_ratio`, a
+/// negative rotor-level β, a non-finite α.
+#[test]
+fn ambiguous_or_ineffective_rotor_level_damping_is_rejected_at_its_key() {
+    let path = format!(
+        "{}/tests/data/ross/compressor_damped.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let damped = std::fs::read_to_string(path).unwrap();
+    let shaft = ross_shaft(0.0, 0.0);
+    for (text, key, what) in [
+        (&damped, "alpha = 1.0", "ignores the elements' damping"),
+        (
+            &shaft,
+            "default_damping_ratio = 0.02",
+            "no effect in ROSS 3.0.0",
+        ),
+        (&shaft, "modal_damping_ratio = [0.01]", "modal damping"),
+        (&shaft, "beta = -1e-6", "negative"),
+        (&shaft, "alpha = nan", "finite"),
+    ] {
+        let name = key.split(" = ").next().unwrap();
+        // Replace the key where it exists, else add it under [parameters].
+        let existing = format!("\n{name} = ");
+        let bad = match text.find(&existing) {
+            Some(at) if text[..at].rfind('[') == text.find("[parameters]") => {
+                let from = at + 1;
+                let to = from + text[from..].find('\n').unwrap();
+                format!("{}{key}{}", &text[..from], &text[to..])
+            }
+            _ => text.replace("[parameters]\n", &format!("[parameters]\n{key}\n")),
+        };
+        let e = load("c.toml", &bad).expect_err(key);
+        let msg = e.to_string();
+        let line = bad[..bad.find(key).unwrap()].matches('\n').count() + 1;
+        assert_eq!(e.line, line, "{msg}");
+        assert!(msg.contains(&format!("[parameters] `{name}`")), "{msg}");
         assert!(msg.contains(what), "{msg}");
     }
 }

@@ -428,6 +428,20 @@ impl Rotor {
         )
     }
 
+    /// Adds a speed-independent fixed-frame damping matrix C0 [N·s/m …] (ROSS's rotor-level
+    /// damping), of the rotor's order, to C(Ω) at every speed (`damping()`, `matrices_at`;
+    /// not yet to `sparse_matrices_at`, which reassembles from the elements).
+    ///
+    /// # Panics
+    /// If `c0` is not of the rotor's order.
+    pub fn with_stationary_damping(self, c0: &crate::fe::assembly::Triplets) -> Self {
+        let mut rotor = self;
+        assert_eq!(c0.order(), rotor.mass.nrows(), "C0 of another order");
+        rotor.internal_damping += c0.to_dense();
+        rotor.set_speed(rotor.speed);
+        rotor
+    }
+
     /// Total mass [kg] (shaft, disks and point masses).
     pub fn total_mass(&self) -> f64 {
         self.elements.iter().map(|e| e.1.mass_total()).sum::<f64>()

@@ -2,10 +2,12 @@
 //! element table and key whirl cannot represent.
 
 use super::RossRotor;
+use crate::fe::assembly::{Sink, Triplets};
 use crate::fe::bearing::{AxialBearing, Bearing, Coefficient};
 use crate::fe::disk::Disk;
 use crate::fe::rotor::{DofSet, Rotor, RotorError};
 use crate::fe::shaft::{Material, ShaftEffects, ShaftElement};
+use crate::system::SecondOrderSystem;
 
 /// Why a parsed ROSS rotor cannot become a whirl [`Rotor`]: the element's TOML table, the key
 /// (when one key is to blame) and what whirl would need.
@@ -42,8 +44,15 @@ fn differs(a: f64, b: f64) -> bool {
 /// ([`ShaftElement::axial_force`], [`ShaftElement::torque`], [`ShaftElement::alpha`],
 /// [`ShaftElement::beta`]; α, β ≥ 0).
 ///
-/// Rejected (whirl has no equivalent), naming the element and key: a shear formula other than Cowper's, rotor-level `[parameters]` damping
-/// (`default_damping_ratio`, `alpha`, `beta`), non-zero bearing mass coefficients
+/// Rotor-level `[parameters]` `alpha` [1/s], `beta` [s] (≥ 0) add ROSS 3.0.0's
+/// C₀ = α M₀ + β K₀ of the rotor without bearings ([`Rotor::with_stationary_damping`]). Rejected
+/// there: `modal_damping_ratio` (modal damping, not in whirl), a non-zero
+/// `default_damping_ratio` (ROSS 3.0.0 ignores it without `modal_damping_ratio`), and
+/// rotor-level `alpha`/`beta` together with element-level `alpha`/`beta` (ROSS keeps the
+/// rotor-level damping only, with a warning).
+///
+/// Rejected (whirl has no equivalent), naming the element and key: a shear formula other
+/// than Cowper's, non-zero bearing mass coefficients
 /// (`mxx … myy`), an `interpolation` other than "pchip", anisotropic point masses (`mx ≠ my`),
 /// and disks or bearings on nodes the shaft does not have.
 ///
@@ -65,22 +74,78 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
         message,
     };
     let p = &r.parameters;
-    for (key, v, what) in [
-        (
-            "default_damping_ratio",
-            p.default_damping_ratio,
-            "modal damping ratio",
-        ),
-        ("alpha", p.alpha, "mass-proportional damping"),
-        ("beta", p.beta, "stiffness-proportional damping"),
+    if let Some(ratios) = &p.modal_damping_ratio {
+        return Err(fail(
+            "parameters",
+            "modal_damping_ratio",
+            format!(
+                "rotor-level modal damping ratios {ratios:?} are not supported by the ROSS \
+                 import (ROSS 3.0.0 builds them into C from the undamped modes of the \
+                 bearing-free rotor; whirl has no modal damping: expected no \
+                 `modal_damping_ratio`, or the proportional `alpha`, `beta`)"
+            ),
+        ));
+    }
+    for (key, v) in [
+        ("default_damping_ratio", p.default_damping_ratio),
+        ("alpha", p.alpha),
+        ("beta", p.beta),
     ] {
-        if v != 0.0 {
+        if !v.is_finite() {
+            return Err(fail(
+                "parameters",
+                key,
+                format!("expected a finite number, found {v}"),
+            ));
+        }
+    }
+    if p.default_damping_ratio != 0.0 {
+        return Err(fail(
+            "parameters",
+            "default_damping_ratio",
+            format!(
+                "default_damping_ratio = {} has no effect in ROSS 3.0.0 without \
+                 `modal_damping_ratio` (it is the ratio of the modes beyond that list), so \
+                 ROSS's rotor is not damped by it; whirl refuses it rather than drop it \
+                 silently (expected 0; rotor-level damping: `alpha`, `beta`)",
+                p.default_damping_ratio
+            ),
+        ));
+    }
+    for (key, v, what) in [
+        ("alpha", p.alpha, "mass-proportional damping factor α [1/s]"),
+        (
+            "beta",
+            p.beta,
+            "stiffness-proportional damping factor β [s]",
+        ),
+    ] {
+        if v < 0.0 {
+            return Err(fail(
+                "parameters",
+                key,
+                format!("rotor-level {what} = {v} is negative (expected ≥ 0)"),
+            ));
+        }
+    }
+    let rotor_damping = p.alpha != 0.0 || p.beta != 0.0;
+    if rotor_damping {
+        if let Some(s) = r.shaft.iter().find(|s| s.alpha != 0.0 || s.beta != 0.0) {
+            let (key, v) = if p.alpha != 0.0 {
+                ("alpha", p.alpha)
+            } else {
+                ("beta", p.beta)
+            };
             return Err(fail(
                 "parameters",
                 key,
                 format!(
-                    "rotor-level {what} = {v} is not supported by whirl (expected 0; model the \
-                     damping in bearings or seals)"
+                    "rotor-level {key} = {v} together with shaft elements' own proportional \
+                     damping ([\"{}\"] alpha = {}, beta = {}): ROSS 3.0.0 then keeps only the \
+                     rotor-level α M₀ + β K₀ and ignores the elements' damping with a warning; \
+                     whirl refuses the ambiguous combination (expected damping at one level: \
+                     [parameters] or the elements)",
+                    s.table, s.alpha, s.beta
                 ),
             ));
         }
@@ -265,7 +330,7 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
         }
     }
     let bearing_count = bearings.len();
-    Rotor::with_dofs(elements, disks, bearings, axial, dofs).map_err(|e| match e {
+    let rotor = Rotor::with_dofs(elements, disks, bearings, axial, dofs).map_err(|e| match e {
         RotorError::UnknownNode {
             what,
             index,
@@ -295,5 +360,37 @@ pub fn to_rotor_with(r: &RossRotor, dofs: DofSet) -> Result<Rotor, ConversionErr
             )
         }
         other => fail("", "", other.to_string()),
-    })
+    })?;
+    if !rotor_damping {
+        return Ok(rotor);
+    }
+    let c0 = rotor_level_damping(&rotor, p.alpha, p.beta);
+    Ok(rotor.with_stationary_damping(&c0))
+}
+
+/// ROSS 3.0.0's rotor-level proportional damping C₀ = α M₀ + β K₀ (`Rotor._build_base_matrices`)
+/// of `rotor`'s DOF set: M₀ and K₀ are the matrices of the rotor without bearings and seals —
+/// shaft elements, disks and point masses — with the shafts' full stiffness (bending, the
+/// geometric stiffness of the axial force, the torque stiffness, and the axial and torsional
+/// bars when the rotor has those DOFs), as ROSS sums the elements' `K()`. No gyroscopic or
+/// bearing term enters, so C₀ is speed independent.
+fn rotor_level_damping(rotor: &Rotor, alpha: f64, beta: f64) -> Triplets {
+    let free = Rotor::with_dofs(
+        rotor.elements().to_vec(),
+        rotor.disks().to_vec(),
+        Vec::new(),
+        Vec::new(),
+        rotor.dof_set(),
+    )
+    .expect("the elements and disks of an assembled rotor assemble without bearings");
+    let m0 = free.mass();
+    let (_, k0) = free.matrices_at(0.0);
+    let n = m0.nrows();
+    let mut c0 = Triplets::new(n);
+    for j in 0..n {
+        for i in 0..n {
+            c0.add(i, j, alpha * m0[(i, j)] + beta * k0[(i, j)]);
+        }
+    }
+    c0
 }

@@ -23,7 +23,7 @@
 //! ```
 //!
 //! ROSS 3.x writes the same tables plus rotor-level `[parameters]` (`default_damping_ratio`,
-//! `alpha`, `beta`) and, in bearings and seals, `interpolation` (e.g. "pchip"), the rule ROSS
+//! `alpha`, `beta`, and `modal_damping_ratio` when it was given) and, in bearings and seals, `interpolation` (e.g. "pchip"), the rule ROSS
 //! uses between the table's speeds.
 //!
 //! Several shaft elements may share a node `n` (concentric layers, e.g. a sleeve over the shaft):
@@ -104,8 +104,11 @@ pub struct RossRotor {
 /// Rotor-level parameters of ROSS 3.x files.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RossParameters {
-    /// Modal damping ratio applied to the whole rotor [-].
+    /// Modal damping ratio of the modes beyond `modal_damping_ratio` [-] (ROSS 3.0.0 uses it
+    /// only together with `modal_damping_ratio`).
     pub default_damping_ratio: f64,
+    /// Modal damping ratios of the lowest flexible modes [-], when the file has them.
+    pub modal_damping_ratio: Option<Vec<f64>>,
     /// Rotor mass-proportional damping factor α [1/s].
     pub alpha: f64,
     /// Rotor stiffness-proportional damping factor β [s].
@@ -378,9 +381,15 @@ pub fn parse(file_name: &str, text: &str) -> Result<RossRotor, RossError> {
                 table,
                 pos,
             };
-            t.check_keys(&["default_damping_ratio", "alpha", "beta"])?;
+            t.check_keys(&[
+                "default_damping_ratio",
+                "modal_damping_ratio",
+                "alpha",
+                "beta",
+            ])?;
             rotor.parameters = RossParameters {
                 default_damping_ratio: t.f64_opt("default_damping_ratio")?.unwrap_or(0.0),
+                modal_damping_ratio: t.table_values("modal_damping_ratio")?.map(|v| v.0),
                 alpha: t.f64_opt("alpha")?.unwrap_or(0.0),
                 beta: t.f64_opt("beta")?.unwrap_or(0.0),
             };
