@@ -1,6 +1,7 @@
 //! The rotating Timoshenko shaft element: two nodes, four lateral DOFs per node
 //! `[x, y, θx, θy]`, with shear (Cowper's coefficient), rotary inertia and gyroscopic terms
-//! each switchable, a constant axial force (geometric stiffness) and viscous internal
+//! each switchable, a constant axial force (geometric stiffness), a constant torque (the
+//! non-symmetric [`ShaftElement::torque_stiffness`], ROSS 3.0.0's form) and viscous internal
 //! (rotating-frame) damping.
 //!
 //! # Matrices
@@ -561,7 +562,9 @@ impl ShaftElement {
     /// last term is T ∫ (x′ y″ − y′ x″) dz with the section rotations (θy = x′, θx = −y′)
     /// interpolated linearly. The skew part, ±T/2 between θx and θy at each node, cancels at a
     /// node shared by two elements with the same T and remains at the ends of the torqued
-    /// span, where the end moments make the load non-conservative.
+    /// span, where the end moments make the load non-conservative. Both forms are invariant
+    /// under a rotation of the section axes (a dot and a cross product of (x, y) and (θx, θy)),
+    /// so K_T is the same in the fixed and the rotating frame: no speed-dependent term.
     ///
     /// This is ROSS 3.0.0's `Ktq` of `ShaftElement.K()` (`Ktq × torque / L`), mapped from
     /// ROSS's node order [x, y, z, α, β, θ] (α = θx, β = θy, the same signs) onto whirl's
