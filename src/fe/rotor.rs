@@ -210,7 +210,7 @@ fn assemble<S: Sink>(
             &mut k,
             per_node,
             e,
-            &(el.stiffness() + el.geometric_stiffness()),
+            &(el.stiffness() + el.geometric_stiffness() + el.torque_stiffness()),
         );
         add8(&mut g, per_node, e, &el.gyroscopic());
         if el.internal_damping != 0.0 {
@@ -525,6 +525,20 @@ impl Rotor {
             self.axial_bearings.clone(),
             self.dofs,
         )
+    }
+
+    /// Adds a speed-independent fixed-frame damping matrix C0 [N·s/m …] (ROSS's rotor-level
+    /// damping), of the rotor's order, to C(Ω) at every speed (`damping()`, `matrices_at`;
+    /// not yet to `sparse_matrices_at`, which reassembles from the elements).
+    ///
+    /// # Panics
+    /// If `c0` is not of the rotor's order.
+    pub fn with_stationary_damping(self, c0: &crate::fe::assembly::Triplets) -> Self {
+        let mut rotor = self;
+        assert_eq!(c0.order(), rotor.mass.nrows(), "C0 of another order");
+        rotor.internal_damping += c0.to_dense();
+        rotor.set_speed(rotor.speed);
+        rotor
     }
 
     /// Total mass [kg] (shaft, disks and point masses).
