@@ -139,5 +139,53 @@ fn ross_compressor(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(rotor, benches, ross_compressor);
+/// A uniform line shaft (50 mm, steel) pinned every metre, 100 elements a span: `spans` = 20
+/// gives 2000 elements (8004 DOF: one dense matrix would be 512 MB), 200 gives 20 000
+/// (80 004 DOF: 51 GB). The analyses use the sparse matrices only (tests/large_rotor.rs).
+fn line_shaft(spans: usize) -> Rotor {
+    let steel = Material {
+        density: 7810.0,
+        youngs_modulus: 211e9,
+        shear_modulus: 81.2e9,
+    };
+    let el = ShaftElement::new(0.01, 0.05, 0.0, steel);
+    let pins = (0..=spans)
+        .map(|k| Bearing::constant(100 * k, [1e14, 0.0, 0.0, 1e14], [10.0, 0.0, 0.0, 10.0]))
+        .collect();
+    Rotor::new(vec![el; 100 * spans], vec![], pins).unwrap()
+}
+
+fn large_rotors(c: &mut Criterion) {
+    whirl::linalg::init_single_threaded();
+    let mut g = c.benchmark_group("line_shaft");
+    g.sample_size(10);
+    let mut r = line_shaft(20);
+    g.bench_function("2000_elements_modal_6_modes", |b| {
+        b.iter(|| black_box(modal(&mut r, 1000.0, &ModalOptions { modes: 6 })))
+    });
+    let speeds: Vec<f64> = (1..=11).map(|k| 150.0 * k as f64).collect();
+    let options = CampbellOptions {
+        modes: 6,
+        orders: vec![1.0],
+    };
+    g.bench_function("2000_elements_campbell_11_speeds", |b| {
+        b.iter(|| black_box(campbell(&mut r, &speeds, &options)))
+    });
+    let freqs: Vec<f64> = (0..101).map(|k| 20.0 * k as f64).collect();
+    let u = [Unbalance {
+        node: 50,
+        magnitude: 1e-4,
+        phase: 0.0,
+    }];
+    g.bench_function("2000_elements_unbalance_101_frequencies", |b| {
+        b.iter(|| black_box(unbalance_response(&r, &u, &freqs, &[50, 1050])))
+    });
+    let mut big = line_shaft(200);
+    g.bench_function("20000_elements_modal_6_modes", |b| {
+        b.iter(|| black_box(modal(&mut big, 1000.0, &ModalOptions { modes: 6 })))
+    });
+    g.finish();
+}
+
+criterion_group!(rotor, benches, ross_compressor, large_rotors);
 criterion_main!(rotor);

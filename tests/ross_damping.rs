@@ -483,7 +483,7 @@ fn rotor_damped_compressor(dofs: DofSet) -> Rotor {
 
 /// Rotor-level `[parameters]` α, β: the imported rotor's C is C_b(Ω) + α M₀ + β K₀ (M₀, K₀
 /// without bearings, K₀ with the torque and axial-force terms; checked entry by entry against
-/// the same file without `[parameters]` damping), and its lateral modes match ROSS 3.0.0 at
+/// the same file without `[parameters]` damping, dense and sparse), and its lateral modes match ROSS 3.0.0 at
 /// rest and at 6000 rev/min: `run_modal` to 1e-8 (ω) and 1e-7 (log dec), the exact
 /// eigenvalues of ROSS's matrices to 1e-9 and 1e-8 (as [`damped_compressor_modes_match_ross`]).
 #[test]
@@ -505,13 +505,17 @@ fn rotor_level_damping_of_the_compressor_matches_ross() {
     for speed in [0.0, 628.3185307179587] {
         let (c, k) = rotor.matrices_at(speed);
         let (cp, kp) = plain.matrices_at(speed);
+        // The sparse path (large rotors) carries C₀ too.
+        let sparse = rotor.sparse_matrices_at(speed).damping.to_dense();
         for i in 0..rotor.ndof() {
             for j in 0..rotor.ndof() {
                 let want = cp[(i, j)] + 2.0 * free.mass()[(i, j)] + 1e-5 * k0[(i, j)];
-                assert!(
-                    (c[(i, j)] - want).abs() <= 1e-12 * want.abs().max(1.0),
-                    "C ({i}, {j})"
-                );
+                for (what, got) in [("C", c[(i, j)]), ("sparse C", sparse[(i, j)])] {
+                    assert!(
+                        (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                        "{what} ({i}, {j})"
+                    );
+                }
                 assert_eq!(k[(i, j)], kp[(i, j)]);
             }
         }

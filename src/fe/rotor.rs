@@ -390,8 +390,13 @@ impl Rotor {
     }
 
     /// Adds a speed-independent fixed-frame damping matrix C0 [N·s/m …] (ROSS's rotor-level
-    /// damping) to the shafts' stationary damping.
+    /// damping) to the shafts' stationary damping, in the dense and the sparse matrices alike
+    /// (C0's entries join the sparse pattern). [`Rotor::rebuilt`] leaves it out.
+    ///
+    /// # Panics
+    /// If `c0` is not of the rotor's order.
     pub fn with_stationary_damping(mut self, c0: &Triplets) -> Self {
+        assert_eq!(c0.order(), self.ndof(), "C0 of another order");
         self.parts.internal_damping.add_scaled(c0, 1.0);
         self.dense = OnceLock::new();
         self.now = OnceLock::new();
@@ -511,7 +516,7 @@ impl Rotor {
     }
 
     /// Reassembles with other elements, disks and bearings but the same DOF set and axial
-    /// bearings.
+    /// bearings (without a damping added by [`Rotor::with_stationary_damping`]).
     pub fn rebuilt(
         &self,
         elements: Vec<(usize, ShaftElement)>,
@@ -525,20 +530,6 @@ impl Rotor {
             self.axial_bearings.clone(),
             self.dofs,
         )
-    }
-
-    /// Adds a speed-independent fixed-frame damping matrix C0 [N·s/m …] (ROSS's rotor-level
-    /// damping), of the rotor's order, to C(Ω) at every speed (`damping()`, `matrices_at`;
-    /// not yet to `sparse_matrices_at`, which reassembles from the elements).
-    ///
-    /// # Panics
-    /// If `c0` is not of the rotor's order.
-    pub fn with_stationary_damping(self, c0: &crate::fe::assembly::Triplets) -> Self {
-        let mut rotor = self;
-        assert_eq!(c0.order(), rotor.mass.nrows(), "C0 of another order");
-        rotor.internal_damping += c0.to_dense();
-        rotor.set_speed(rotor.speed);
-        rotor
     }
 
     /// Total mass [kg] (shaft, disks and point masses).

@@ -5,9 +5,9 @@
 //!
 //! (A − σI) y = x ⇔ (K + σC + σ²M) y₁ = −M x₂ − (C + σM) x₁,  y₂ = x₁ + σ y₁,
 //!
-//! iterated on the balanced state (q, q̇ / s), s ≈ the lowest |λ|, so that the velocity part
-//! (≈ |λ| times the displacement) does not dominate the Ritz residual. The shift is σ = 0
-//! unless K is singular (a free rotor), then slightly negative.
+//! iterated on the balanced state (q, q̇ / s), s = √(tr K / tr M), so that the velocity part
+//! (≈ |λ| times the displacement) does not dominate the Ritz residual. The shift is slightly
+//! negative: −1e-4 s, at most a quarter of the lowest natural frequency.
 //!
 //! The basis is one contiguous column-major block, orthogonalised by classical Gram–Schmidt
 //! with the DGKS correction (Daniel, Gragg, Kaufman & Stewart 1976: a second pass when the
@@ -222,10 +222,10 @@ impl ArnoldiOptions {
 
 /// The `count` eigenpairs of M q̈ + C q̇ + K q = 0 with Im λ > 0 nearest zero, by shift-invert
 /// Arnoldi on the state scaled to x = (q, q̇ / s), which balances the displacement and velocity
-/// parts of the Ritz residual. The shift is σ = 0 with s the lowest natural frequency
-/// estimated by inverse iteration; if K is singular (a free rotor) a small negative σ =
-/// −1e-4 s with s = √(tr K / tr M) (a scale that grows as h⁻² on fine meshes, so there σ = 0
-/// converges much faster). `None` if K + σC + σ²M is singular or the pairs do
+/// parts of the Ritz residual, s = √(tr K / tr M). The shift is a small negative σ = −1e-4 s (a
+/// free rotor's singular K does no harm), capped at a quarter of the lowest natural frequency
+/// estimated by inverse iteration (s grows as h⁻² on fine meshes, where −1e-4 s would lie
+/// beyond the wanted modes and Arnoldi would crawl). `None` if K + σC + σ²M is singular or the pairs do
 /// not converge in the whole state space.
 pub fn eigenpairs(
     a: &SparseMatrices,
@@ -252,17 +252,17 @@ fn run(
     spectrum: bool,
 ) -> Option<Eigenpairs> {
     let n = a.order();
-    let mut op = match ShiftInvert::new(a, 0.0, 1.0) {
-        Some(mut op) => {
-            op.scale = op.lowest_frequency().unwrap_or_else(|| trace_scale(a));
-            op
-        }
-        None => {
-            let scale = trace_scale(a);
-            ShiftInvert::new(a, -1e-4 * scale, scale)?
-        }
-    };
-    let sigma = op.sigma;
+    // σ = −1e-4 s_trace (a free rotor's singular K does no harm there), but never beyond a
+    // quarter of the lowest frequency, estimated by inverse iteration at σ = 0 when K can be
+    // factored: s_trace grows as h⁻² and on a fine mesh would put σ past the wanted modes. A
+    // rounding-level estimate (a rigid-body mode: √(ε ‖K‖/‖M‖) ≈ 1e-8 s_trace) is no bound.
+    let trace = trace_scale(a);
+    let lowest = ShiftInvert::new(a, 0.0, 1.0)
+        .and_then(|mut op| op.lowest_frequency())
+        .filter(|&w| w > 1e-7 * trace);
+    let sigma = -(1e-4 * trace).min(lowest.map_or(f64::INFINITY, |w| 0.25 * w));
+    let mut op = ShiftInvert::new(a, sigma, trace)?;
+
     let dim = 2 * n;
     let mut size = options.start_size.max(2 * count + 2).min(dim);
     let mut krylov = Krylov::new(dim, size);

@@ -414,8 +414,8 @@ fn inverse_iteration(
 }
 
 /// The `count` eigenpairs (λ, displacement part of the eigenvector) with Im λ > 0 nearest
-/// zero, by shift-invert Arnoldi ([`super::arnoldi::eigenpairs`]: σ = 0, or a small negative
-/// real shift on a free rotor, a sparse LU of K + σC + σ²M, the Krylov space extended until every wanted Ritz pair
+/// zero, by shift-invert Arnoldi ([`super::arnoldi::eigenpairs`]: a small negative real
+/// shift, a sparse LU of K + σC + σ²M, the Krylov space extended until every wanted Ritz pair
 /// has a residual below 1e-10 |θ|); `None` if it never does.
 pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>> {
     super::arnoldi::eigenpairs(
