@@ -140,8 +140,10 @@ fn ross_compressor(c: &mut Criterion) {
 }
 
 /// A uniform line shaft (50 mm, steel) pinned every metre, 100 elements a span: `spans` = 20
-/// gives 2000 elements (8004 DOF: one dense matrix would be 512 MB), 200 gives 20 000
-/// (80 004 DOF: 51 GB). The analyses use the sparse matrices only (tests/large_rotor.rs).
+/// gives 2000 elements (8004 DOF: one dense matrix would be 512 MB). The analyses use the
+/// sparse matrices only (tests/large_rotor.rs). Measured 2026-12-12 (quiet machine): modal
+/// 154 ms, 11-speed Campbell 2.9 s (the 20 modes of each span band lie close together, so
+/// each speed needs a large Krylov space), 101-frequency unbalance 444 ms.
 fn line_shaft(spans: usize) -> Rotor {
     let steel = Material {
         density: 7810.0,
@@ -179,10 +181,6 @@ fn large_rotors(c: &mut Criterion) {
     }];
     g.bench_function("2000_elements_unbalance_101_frequencies", |b| {
         b.iter(|| black_box(unbalance_response(&r, &u, &freqs, &[50, 1050])))
-    });
-    let mut big = line_shaft(200);
-    g.bench_function("20000_elements_modal_6_modes", |b| {
-        b.iter(|| black_box(modal(&mut big, 1000.0, &ModalOptions { modes: 6 })))
     });
     g.finish();
 }
