@@ -976,44 +976,15 @@ fn stability_of_an_isotropic_rotor_at_rest_returns() {
 /// eigenvalues of the isotropic rotor at rest get two independent vectors (MAC < 1e-6).
 #[test]
 fn dense_modes_of_an_isotropic_rotor_at_rest_return() {
-    use whirl::linalg::C64;
     use whirl::modal::modal::{arnoldi_modes, dense_eigenpairs, mac};
-    let steel = Material {
-        density: 7810.0,
-        youngs_modulus: 211e9,
-        shear_modulus: 81.2e9,
-    };
-    let ne = 17;
-    let el = ShaftElement::new(1.0 / ne as f64, 0.02, 0.0, steel);
-    let b = |n| Bearing::constant(n, [1e7, 0.0, 0.0, 1e7], [1e3, 0.0, 0.0, 1e3]);
-    let mut r = Rotor::new(
-        vec![el; ne],
-        vec![
-            Disk::new(0, 20.0, 0.1, 0.05),
-            Disk::new(ne, 20.0, 0.1, 0.05),
-        ],
-        vec![b(0), b(ne)],
-    )
-    .unwrap();
+    let mut r = end_disk_rotor(1e7);
     r.set_speed(0.0);
     let (m, c, k) = (r.mass(), r.damping(), r.stiffness());
     let dense = dense_eigenpairs(m, c, k, 6).unwrap();
     let fast = arnoldi_modes(&r, 6).unwrap();
     for ((l, phi), (la, _)) in dense.iter().zip(&fast) {
         assert!((*l - *la).norm() < 1e-9 * la.norm(), "{l} vs {la}");
-        let n = phi.len();
-        let (mut res, mut tn, mut pn) = (0.0f64, 0.0f64, 0.0f64);
-        for i in 0..n {
-            let mut row = C64::new(0.0, 0.0);
-            for j in 0..n {
-                let t = C64::new(k[(i, j)], 0.0) + *l * c[(i, j)] + *l * *l * m[(i, j)];
-                tn = tn.max(t.norm());
-                row += t * phi[j];
-            }
-            res = res.max(row.norm());
-            pn = pn.max(phi[i].norm());
-        }
-        assert!(res <= 1e-9 * tn * pn, "residual {res:e} of {l}");
+        assert!(pencil_residual(m, c, k, *l, phi) <= 1e-9, "residual of {l}");
     }
     for pair in dense.chunks(2) {
         assert!(
@@ -1021,4 +992,84 @@ fn dense_modes_of_an_isotropic_rotor_at_rest_return() {
             "a double eigenvalue, two vectors"
         );
     }
+}
+
+/// Regression: a single-vector Krylov space holds one direction of each double eigenspace, so
+/// shift-invert Arnoldi on the isotropic 17-element rotor at rest with the shift σ = 0 returned
+/// the first double eigenvalue (420 rad/s) once and the next (679 rad/s) in its place. The
+/// quarter-turn symmetry of the rotor (`modal::axisymmetry`) now supplies the second copy:
+/// the 6 eigenvalues equal the dense solver's (1e-9, reference: the bounded dense QR of the
+/// state matrix), and each double gets two independent shapes (MAC < 0.9), each a mode
+/// (‖T(λ)φ‖ ≤ 1e-9 ‖T(λ)‖ ‖φ‖). With an anisotropic bearing nothing is added.
+#[test]
+fn arnoldi_gets_both_copies_of_double_eigenvalues_at_rest() {
+    use whirl::modal::arnoldi::ArnoldiOptions;
+    use whirl::modal::modal::{arnoldi_modes_with, dense_eigenpairs, mac};
+    let at_zero = ArnoldiOptions {
+        shift: Some(0.0),
+        ..ArnoldiOptions::for_count(6)
+    };
+    let r = end_disk_rotor(1e7);
+    let (m, c, k) = (r.mass(), r.damping(), r.stiffness());
+    let dense = dense_eigenpairs(m, c, k, 6).unwrap();
+    let fast = arnoldi_modes_with(&r, 6, &at_zero).unwrap();
+    assert_eq!(fast.len(), 6);
+    for ((l, _), (la, phi)) in dense.iter().zip(&fast) {
+        assert!((*l - *la).norm() < 1e-9 * la.norm(), "{l} vs {la}");
+        assert!(
+            pencil_residual(m, c, k, *la, phi) <= 1e-9,
+            "residual of {la}"
+        );
+    }
+    for pair in fast.chunks(2) {
+        // Independent: Rφ projected off φ has MAC 0; a copy Arnoldi found itself (the 186 rad/s
+        // pair) is independent but not orthogonal (MAC 0.59).
+        let m = mac(&pair[0].1, &pair[1].1);
+        assert!(m < 0.9, "{}: two shapes (MAC {m})", pair[0].0);
+    }
+    // kyy ≠ kxx: no symmetry, simple eigenvalues, the Arnoldi pairs as they come.
+    let r = end_disk_rotor(1.3e7);
+    let dense = dense_eigenpairs(r.mass(), r.damping(), r.stiffness(), 6).unwrap();
+    let fast = arnoldi_modes_with(&r, 6, &at_zero).unwrap();
+    for ((l, _), (la, _)) in dense.iter().zip(&fast) {
+        assert!((*l - *la).norm() < 1e-9 * la.norm(), "{l} vs {la}");
+    }
+}
+
+/// ‖T(λ)φ‖∞ / (‖T(λ)‖max ‖φ‖∞) for T(λ) = K + λC + λ²M: a mode's relative residual.
+fn pencil_residual(
+    m: &faer::Mat<f64>,
+    c: &faer::Mat<f64>,
+    k: &faer::Mat<f64>,
+    l: whirl::linalg::C64,
+    phi: &[whirl::linalg::C64],
+) -> f64 {
+    use whirl::linalg::C64;
+    let n = phi.len();
+    let (mut res, mut tn, mut pn) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..n {
+        let mut row = C64::new(0.0, 0.0);
+        for j in 0..n {
+            let t = C64::new(k[(i, j)], 0.0) + l * c[(i, j)] + l * l * m[(i, j)];
+            tn = tn.max(t.norm());
+            row += t * phi[j];
+        }
+        res = res.max(row.norm());
+        pn = pn.max(phi[i].norm());
+    }
+    res / (tn * pn)
+}
+
+/// 17 elements of a 20 mm steel shaft over 1 m, 20 kg disks at both ends, bearings there with
+/// kxx = 1e7 N/m, `kyy` [N/m] and 1e3 N·s/m: isotropic (double eigenvalues at rest) when
+/// kyy = 1e7.
+fn end_disk_rotor(kyy: f64) -> Rotor {
+    let ne = 17;
+    let el = ShaftElement::new(1.0 / ne as f64, 0.02, 0.0, STEEL);
+    let b = |n| Bearing::constant(n, [1e7, 0.0, 0.0, kyy], [1e3, 0.0, 0.0, 1e3]);
+    let disks = vec![
+        Disk::new(0, 20.0, 0.1, 0.05),
+        Disk::new(ne, 20.0, 0.1, 0.05),
+    ];
+    Rotor::new(vec![el; ne], disks, vec![b(0), b(ne)]).unwrap()
 }

@@ -207,6 +207,8 @@ pub struct ArnoldiOptions {
     pub start_size: usize,
     /// Vectors added each time the wanted pairs have not converged.
     pub step: usize,
+    /// The shift σ [rad/s]; `None`: the default (see [`eigenpairs`]).
+    pub shift: Option<f64>,
 }
 
 impl ArnoldiOptions {
@@ -216,6 +218,7 @@ impl ArnoldiOptions {
         ArnoldiOptions {
             start_size: 4 * count + 8,
             step: 8,
+            shift: None,
         }
     }
 }
@@ -257,10 +260,12 @@ fn run(
     // factored: s_trace grows as h⁻² and on a fine mesh would put σ past the wanted modes. A
     // rounding-level estimate (a rigid-body mode: √(ε ‖K‖/‖M‖) ≈ 1e-8 s_trace) is no bound.
     let trace = trace_scale(a);
-    let lowest = ShiftInvert::new(a, 0.0, 1.0)
-        .and_then(|mut op| op.lowest_frequency())
-        .filter(|&w| w > 1e-7 * trace);
-    let sigma = -(1e-4 * trace).min(lowest.map_or(f64::INFINITY, |w| 0.25 * w));
+    let sigma = options.shift.unwrap_or_else(|| {
+        let lowest = ShiftInvert::new(a, 0.0, 1.0)
+            .and_then(|mut op| op.lowest_frequency())
+            .filter(|&w| w > 1e-7 * trace);
+        -(1e-4 * trace).min(lowest.map_or(f64::INFINITY, |w| 0.25 * w))
+    });
     let mut op = ShiftInvert::new(a, sigma, trace)?;
 
     let dim = 2 * n;

@@ -3,6 +3,7 @@
 //! rotating Timoshenko shaft the finite elements are checked against.
 
 pub mod arnoldi;
+pub mod axisymmetry;
 pub mod campbell;
 pub mod critical_speeds;
 pub mod exact_timoshenko;

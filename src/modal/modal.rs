@@ -418,12 +418,25 @@ fn inverse_iteration(
 /// shift, a sparse LU of K + σC + σ²M, the Krylov space extended until every wanted Ritz pair
 /// has a residual below 1e-10 |θ|); `None` if it never does.
 pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>> {
-    super::arnoldi::eigenpairs(
-        &rotor.sparse_matrices_at(rotor.speed()),
+    arnoldi_modes_with(
+        rotor,
         count,
         &super::arnoldi::ArnoldiOptions::for_count(count),
     )
-    .map(|e| e.pairs)
+}
+
+/// [`arnoldi_modes`] with other Krylov sizes or shift; the second copy of a double eigenvalue
+/// of an axisymmetric rotor comes from the symmetry ([`super::axisymmetry`]).
+pub fn arnoldi_modes_with(
+    rotor: &Rotor,
+    count: usize,
+    options: &super::arnoldi::ArnoldiOptions,
+) -> Option<Vec<(C64, Vec<C64>)>> {
+    let a = rotor.sparse_matrices_at(rotor.speed());
+    let pairs = super::arnoldi::eigenpairs(&a, count, options)?.pairs;
+    Some(super::axisymmetry::complete_doubles(
+        rotor, &a, pairs, count,
+    ))
 }
 
 pub(crate) fn mode(rotor: &Rotor, lambda: C64, mut shape: Vec<C64>) -> Mode {
