@@ -159,6 +159,19 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
     a.eigenvalues().ok()
 }
 
+/// Every eigenvalue of a complex square matrix by nalgebra's complex Schur form, the QR
+/// iteration capped at 100 n sweeps (so it cannot hang); `None` if it does not converge.
+pub fn complex_eigenvalues(a: MatRef<'_, C64>) -> Option<Vec<C64>> {
+    let n = a.nrows();
+    let m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| {
+        let z = a[(i, j)];
+        nalgebra::Complex::new(z.re, z.im)
+    });
+    let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1))?;
+    let ev = schur.eigenvalues()?;
+    Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect())
+}
+
 /// Balances `m` in place by a diagonal similarity D⁻¹ M D with powers of two (exact in floating
 /// point, eigenvalues unchanged), so that each row and its column have comparable 1-norms
 /// (Parlett & Reinsch, *Balancing a matrix for calculation of eigenvalues and eigenvectors*,

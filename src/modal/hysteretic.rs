@@ -53,7 +53,7 @@
 //! m s² + c_e s + k(1 + i η_h sgn ν) = 0) Re λ = −(c_e + k η_h sgn ν / ω)/(2m) on the forward
 //! mode, so Ω_th = ω_n = √(k/m) when η_h > c_e/(m ω_n) = 2ζ_e, otherwise there is none.
 
-use super::modal::{dense_eigenpairs, mac, ModalError};
+use super::modal::{dense_eigenpairs, mac, pencil_null_vector, ModalError};
 use crate::fe::rotor::{Dof, Rotor};
 
 /// Lateral DOFs per node `[x, y, θx, θy]`: the numbering of [`HystereticProblem::dofs`].
@@ -325,13 +325,18 @@ impl HystereticProblem {
     }
 }
 
-/// Every eigenpair (λ, displacement part) of M s² + C s + (K_re + i K_im) = 0 with Im λ > 0
-/// (the balanced state matrix of `modal::state_matrix_of`, complex).
+/// The `count` eigenpairs (λ, displacement part) of M s² + C s + (K_re + i K_im) = 0 with
+/// Im λ > 0 nearest `near`: every eigenvalue of the balanced complex state matrix (as
+/// `modal::state_matrix_of`) by the iteration-capped complex Schur form
+/// ([`crate::linalg::complex_eigenvalues`]; faer's dense eigendecomposition, used before, could
+/// hang as its real one did), then each vector by inverse iteration on the n × n pencil.
 fn complex_eigenpairs(
     mass: &Mat<f64>,
     damping: &Mat<f64>,
     k_re: &Mat<f64>,
     k_im: &Mat<f64>,
+    near: C64,
+    count: usize,
 ) -> Result<Vec<(C64, Vec<C64>)>, ModalError> {
     let n = mass.nrows();
     let llt = mass
@@ -356,13 +361,24 @@ fn complex_eigenpairs(
             C64::new(-mc[(i - n, j - n)], 0.0)
         }
     });
-    let evd = a.eigen().map_err(|_| ModalError::NoConvergence)?;
-    let (ev, u) = (evd.S(), evd.U());
-    let scale = (0..2 * n).fold(0.0f64, |m, i| m.max(ev[i].norm()));
-    Ok((0..2 * n)
-        .filter(|&i| ev[i].im > 1e-9 * scale.max(1.0))
-        .map(|i| (ev[i], (0..n).map(|r| u[(r, i)]).collect()))
-        .collect())
+    let ev = crate::linalg::complex_eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
+    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+    let mut wanted: Vec<C64> = ev
+        .into_iter()
+        .filter(|z| z.im > 1e-9 * scale.max(1.0))
+        .collect();
+    wanted.sort_by(|a, b| (*a - near).norm().total_cmp(&(*b - near).norm()));
+    wanted.truncate(count);
+    // Different start vectors (`seed`), so an exactly double eigenvalue gets two vectors.
+    wanted
+        .into_iter()
+        .enumerate()
+        .map(|(seed, l)| {
+            pencil_null_vector(mass, damping, (k_re, Some(k_im)), l, seed, |_| {})
+                .map(|v| (l, v))
+                .ok_or(ModalError::NoConvergence)
+        })
+        .collect()
 }
 
 /// The eigenpair of M s² + C s + (K_re + i K_im) nearest the start (λ₀, φ₀) by Newton's method
@@ -510,7 +526,8 @@ pub fn hysteretic_modes_of(
                 match newton_eigenpair(&p.mass, &p.damping, &k_re, &k_im, (lambda, &shape)) {
                     Some((l, s)) if mac(&s, &shape) > 0.9 && l.im > 0.0 => (l, s),
                     _ => {
-                        let pairs = complex_eigenpairs(&p.mass, &p.damping, &k_re, &k_im)?;
+                        let pairs =
+                            complex_eigenpairs(&p.mass, &p.damping, &k_re, &k_im, lambda, 6)?;
                         let Some(i) = best_match(&pairs, &shape, lambda) else {
                             return Err(ModalError::NoConvergence);
                         };
@@ -602,4 +619,84 @@ pub fn threshold_of(
 /// [`threshold_of`] for `rotor` with shaft loss factor `options.loss_factor`.
 pub fn threshold(rotor: &Rotor, speeds: &[f64], options: &HystereticOptions) -> Option<f64> {
     threshold_of(|s| HystereticProblem::from_rotor(rotor, s), speeds, options)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fallback eigen-solve against closed forms: two uncoupled DOFs m s² + c s +
+    /// k(1 + iη) = 0 (roots s = (−c ± √(c² − 4mk(1 + iη)))/2m), and a coupled 3-DOF chain's
+    /// roots against faer's dense complex eigendecomposition of the same state matrix (an
+    /// independent solver; fine on so small a matrix). Vectors: ‖T(λ)φ‖ ≤ 1e-12 ‖T‖‖φ‖.
+    #[test]
+    fn complex_eigenpairs_match_closed_forms_and_faer() {
+        let diag = |v: &[f64]| {
+            Mat::<f64>::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
+        };
+        let (m, c, k, eta) = ([2.0, 1.0], [0.3, 0.1], [800.0, 50.0], [0.02, 0.05]);
+        let (mm, cc, kk) = (diag(&m), diag(&c), diag(&k));
+        let ki = diag(&[k[0] * eta[0], k[1] * eta[1]]);
+        let got = complex_eigenpairs(&mm, &cc, &kk, &ki, C64::new(0.0, 0.0), 2).unwrap();
+        assert_eq!(got.len(), 2);
+        for (i, want_dof) in [(0, 1), (1, 0)] {
+            let (l, _) = got[i];
+            let d = (C64::new(c[want_dof] * c[want_dof], 0.0)
+                - C64::new(
+                    4.0 * m[want_dof] * k[want_dof],
+                    4.0 * m[want_dof] * k[want_dof] * eta[want_dof],
+                ))
+            .sqrt();
+            let roots = [
+                (-c[want_dof] + d) / (2.0 * m[want_dof]),
+                (-c[want_dof] - d) / (2.0 * m[want_dof]),
+            ];
+            let err = roots
+                .iter()
+                .map(|r| (*r - l).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(err < 1e-12 * l.norm(), "{l} vs {roots:?}");
+        }
+        let n = 3;
+        let mm = diag(&[1.0, 1.5, 0.5]);
+        let kk = Mat::<f64>::from_fn(n, n, |i, j| match (i as i64 - j as i64).abs() {
+            0 => 2000.0,
+            1 => -1000.0,
+            _ => 0.0,
+        });
+        let cc = &kk * 1e-4;
+        let ki = &kk * 0.03;
+        let got = complex_eigenpairs(&mm, &cc, &kk, &ki, C64::new(0.0, 30.0), 3).unwrap();
+        let a = Mat::<C64>::from_fn(2 * n, 2 * n, |i, j| {
+            if i < n {
+                C64::new(if j == i + n { 1.0 } else { 0.0 }, 0.0)
+            } else if j < n {
+                C64::new(-kk[(i - n, j)], -ki[(i - n, j)]) / mm[(i - n, i - n)]
+            } else {
+                C64::new(-cc[(i - n, j - n)] / mm[(i - n, i - n)], 0.0)
+            }
+        });
+        let ev = a.eigen().unwrap();
+        let all: Vec<C64> = (0..2 * n).map(|i| ev.S()[i]).collect();
+        for (l, phi) in &got {
+            let err = all
+                .iter()
+                .map(|r| (*r - *l).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(err < 1e-10 * l.norm(), "{l} not in {all:?}");
+            let (mut res, mut tn, mut pn) = (0.0f64, 0.0f64, 0.0f64);
+            for i in 0..n {
+                let mut row = C64::new(0.0, 0.0);
+                for j in 0..n {
+                    let t =
+                        C64::new(kk[(i, j)], ki[(i, j)]) + *l * cc[(i, j)] + *l * *l * mm[(i, j)];
+                    tn = tn.max(t.norm());
+                    row += t * phi[j];
+                }
+                res = res.max(row.norm());
+                pn = pn.max(phi[i].norm());
+            }
+            assert!(res <= 1e-12 * tn * pn, "residual {res:e} of {l}");
+        }
+    }
 }

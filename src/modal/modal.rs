@@ -356,13 +356,20 @@ pub fn dense_eigenpairs(
         let cluster: Vec<usize> = (0..k)
             .filter(|&p| (wanted[p] - lambda).norm() <= 1e-9 * lambda.norm())
             .collect();
-        let shape = inverse_iteration(mass, damping, stiffness, lambda, cluster.len(), |x| {
-            for &p in &cluster {
-                let v = &out[p].1;
-                let d: C64 = v.iter().zip(x.iter()).map(|(a, b)| a.conj() * b).sum();
-                x.iter_mut().zip(v).for_each(|(a, b)| *a -= d * b);
-            }
-        })
+        let shape = pencil_null_vector(
+            mass,
+            damping,
+            (stiffness, None),
+            lambda,
+            cluster.len(),
+            |x| {
+                for &p in &cluster {
+                    let v = &out[p].1;
+                    let d: C64 = v.iter().zip(x.iter()).map(|(a, b)| a.conj() * b).sum();
+                    x.iter_mut().zip(v).for_each(|(a, b)| *a -= d * b);
+                }
+            },
+        )
         .ok_or(ModalError::NoConvergence)?;
         out.push((lambda, shape));
     }
@@ -371,11 +378,12 @@ pub fn dense_eigenpairs(
 
 /// A unit null vector of T(λ) = K + λC + λ²M by two steps of inverse iteration from the
 /// `seed`-th start vector, `project` applied after each solve (deflation of a cluster); a
-/// relative shift of 1e-14 is tried if T(λ) is singular to the last bit.
-fn inverse_iteration(
+/// relative shift of 1e-14 is tried if T(λ) is singular to the last bit. K = K_re + i K_im
+/// with `stiffness = (K_re, Some(K_im))` (a hysteretic loss).
+pub(crate) fn pencil_null_vector(
     mass: &Mat<f64>,
     damping: &Mat<f64>,
-    stiffness: &Mat<f64>,
+    stiffness: (&Mat<f64>, Option<&Mat<f64>>),
     lambda: C64,
     seed: usize,
     project: impl Fn(&mut [C64]),
@@ -383,8 +391,10 @@ fn inverse_iteration(
     let n = mass.nrows();
     for shift in [0.0, 1e-14, 1e-12] {
         let l = lambda * (1.0 + shift);
+        let (k_re, k_im) = stiffness;
         let t = Mat::<C64>::from_fn(n, n, |i, j| {
-            C64::new(stiffness[(i, j)], 0.0) + l * damping[(i, j)] + l * l * mass[(i, j)]
+            let k = C64::new(k_re[(i, j)], k_im.map_or(0.0, |k| k[(i, j)]));
+            k + l * damping[(i, j)] + l * l * mass[(i, j)]
         });
         let lu = t.partial_piv_lu();
         let f = seed as f64 + 1.0;
