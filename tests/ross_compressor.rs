@@ -34,6 +34,8 @@
 //! modes) and response amplitudes to 1e-7.
 
 mod reference_modes;
+mod sparse_dense;
+use sparse_dense::assert_sparse_equals_dense;
 
 use whirl::fe::ross::{load, load_with};
 use whirl::fe::{DofSet, Rotor};
@@ -645,27 +647,12 @@ fn sparse_matrices_of_the_compressor_equal_the_dense_ones() {
         for speed in [628.3185307179587, 1000.0] {
             let s = r.sparse_matrices_at(speed);
             let (c, k) = r.matrices_at(speed);
-            for (sp, de, exact) in [
-                (&s.mass, r.mass(), true),
-                (&s.damping, &c, false),
-                (&s.stiffness, &k, false),
+            for (name, sp, de, exact) in [
+                ("M", &s.mass, r.mass(), true),
+                ("C", &s.damping, &c, false),
+                ("K", &s.stiffness, &k, false),
             ] {
-                let sd = sp.to_dense();
-                let n = de.nrows();
-                for j in 0..n {
-                    let scale = (0..n).fold(0.0f64, |m, i| m.max(de[(i, j)].abs()));
-                    for i in 0..n {
-                        let (a, b) = (sd[(i, j)], de[(i, j)]);
-                        assert!(
-                            if exact {
-                                a == b
-                            } else {
-                                (a - b).abs() <= 1e-15 * scale
-                            },
-                            "{dofs:?} ({i}, {j}) at {speed}: {a} vs {b}"
-                        );
-                    }
-                }
+                assert_sparse_equals_dense(&format!("{dofs:?} {name} at {speed}"), sp, de, exact);
             }
             let n = r.ndof();
             let nonzero = |a: &faer::sparse::SparseColMat<usize, f64>| {

@@ -45,6 +45,7 @@
 //! axial) to 1e-8 as well (whirl's Arnoldi stops at Ritz residuals 1e-10 |λ|).
 
 mod reference_modes;
+use reference_modes::lateral_modes_match_at;
 #[allow(dead_code)] // this file uses `assert_rejected` only
 mod support;
 
@@ -285,24 +286,6 @@ const ROTOR_TORSIONAL_AXIAL: [(Whirl, f64, f64, f64); 4] = [
     ),
 ];
 
-/// [`reference_modes::lateral_modes_match`] at every speed of `reference`; the largest
-/// relative differences over all of them.
-#[allow(clippy::type_complexity)]
-fn lateral_modes_match(
-    rotor: &mut Rotor,
-    reference: &[(f64, [(f64, f64, f64); 10])],
-    tol: [f64; 2],
-) -> [f64; 3] {
-    let mut worst = [0.0f64; 3];
-    for (speed, modes) in reference {
-        let e = reference_modes::lateral_modes_match(rotor, *speed, modes, tol);
-        for k in 0..3 {
-            worst[k] = worst[k].max(e[k]);
-        }
-    }
-    worst
-}
-
 /// The imported elements carry ROSS's α, β and axial force, and the damped compressor's
 /// lateral modes match ROSS's at rest, at 6000 rev/min and at 1000 rad/s: `run_modal` to 1e-8
 /// (ω) and 1e-7 (log dec), and the exact eigenvalues of ROSS's matrices to 1e-9 and 1e-8
@@ -314,12 +297,12 @@ fn damped_compressor_modes_match_ross() {
     for (_, e) in rotor.elements() {
         assert_eq!((e.alpha, e.beta, e.axial_force), (2.0, 1e-5, -2e5));
     }
-    let exact = lateral_modes_match(&mut rotor, &EXACT, [1e-9, 1e-8]);
+    let exact = lateral_modes_match_at(&mut rotor, &EXACT, [1e-9, 1e-8]);
     eprintln!(
         "against ROSS's exact eigenvalues (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         exact[0], exact[1], exact[2]
     );
-    let worst = lateral_modes_match(&mut rotor, &MODAL, [1e-8, 1e-7]);
+    let worst = lateral_modes_match_at(&mut rotor, &MODAL, [1e-8, 1e-7]);
     eprintln!(
         "largest relative differences (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         worst[0], worst[1], worst[2]
@@ -357,8 +340,8 @@ fn damped_compressor_axial_and_torsional_modes_match_ross() {
             }
         }
     }
-    lateral_modes_match(&mut rotor, &MODAL, [1e-8, 1e-7]);
-    let w = lateral_modes_match(&mut rotor, &EXACT, [1e-8, 1e-7]);
+    lateral_modes_match_at(&mut rotor, &MODAL, [1e-8, 1e-7]);
+    let w = lateral_modes_match_at(&mut rotor, &EXACT, [1e-8, 1e-7]);
     eprintln!(
         "6 DOF, lateral against ROSS's exact eigenvalues: {:.1e} {:.1e} {:.1e}",
         w[0], w[1], w[2]
@@ -520,13 +503,13 @@ fn rotor_level_damping_of_the_compressor_matches_ross() {
             }
         }
     }
-    let exact = lateral_modes_match(&mut rotor, &ROTOR_EXACT, [1e-9, 1e-8]);
+    let exact = lateral_modes_match_at(&mut rotor, &ROTOR_EXACT, [1e-9, 1e-8]);
     eprintln!(
         "rotor-level damping, against ROSS's exact eigenvalues (wn, wd, log dec): {:.1e} {:.1e} \
          {:.1e}",
         exact[0], exact[1], exact[2]
     );
-    let worst = lateral_modes_match(&mut rotor, &ROTOR_MODAL, [1e-8, 1e-7]);
+    let worst = lateral_modes_match_at(&mut rotor, &ROTOR_MODAL, [1e-8, 1e-7]);
     eprintln!(
         "rotor-level damping, against ROSS's run_modal (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         worst[0], worst[1], worst[2]
@@ -563,7 +546,7 @@ fn rotor_level_damping_with_axial_and_torsional_dofs_matches_ross() {
             assert!(e[2] < 1e-7, "{speed}: {whirl:?} {m:?}");
         }
     }
-    let w = lateral_modes_match(&mut rotor, &ROTOR_EXACT, [1e-8, 1e-7]);
+    let w = lateral_modes_match_at(&mut rotor, &ROTOR_EXACT, [1e-8, 1e-7]);
     eprintln!(
         "6 DOF, rotor-level damping, lateral against ROSS's exact eigenvalues: {:.1e} {:.1e} \
          {:.1e}",

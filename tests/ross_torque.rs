@@ -27,6 +27,7 @@
 //! 1e-10 |λ|; log decrements are differences of nearly equal quantities).
 
 mod reference_modes;
+use reference_modes::lateral_modes_match_at;
 
 use whirl::fe::ross::load_with;
 use whirl::fe::{DofSet, Material, Rotor, ShaftEffects, ShaftElement};
@@ -128,22 +129,6 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-#[allow(clippy::type_complexity)]
-fn lateral_modes_match(
-    rotor: &mut Rotor,
-    reference: &[(f64, [(f64, f64, f64); 10]); 2],
-    tol: [f64; 2],
-) -> [f64; 3] {
-    let mut worst = [0.0f64; 3];
-    for (speed, modes) in reference {
-        let e = reference_modes::lateral_modes_match(rotor, *speed, modes, tol);
-        for k in 0..3 {
-            worst[k] = worst[k].max(e[k]);
-        }
-    }
-    worst
-}
-
 /// The imported elements carry ROSS's torque, and the torqued compressor's lateral modes match
 /// ROSS's at rest and at 6000 rev/min: `run_modal` to 1e-8 (ω) and 1e-7 (log dec), the exact
 /// eigenvalues of ROSS's matrices to 1e-9 and 1e-8.
@@ -163,12 +148,12 @@ fn torqued_compressor_modes_match_ross() {
         .map(|(i, j)| (k[(i, j)] - k[(j, i)]).abs())
         .fold(0.0, f64::max);
     assert!((skew - 4e5).abs() < 1e-6, "{skew}");
-    let exact = lateral_modes_match(&mut rotor, &EXACT, [1e-9, 1e-8]);
+    let exact = lateral_modes_match_at(&mut rotor, &EXACT, [1e-9, 1e-8]);
     eprintln!(
         "against ROSS's exact eigenvalues (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         exact[0], exact[1], exact[2]
     );
-    let worst = lateral_modes_match(&mut rotor, &MODAL, [1e-8, 1e-7]);
+    let worst = lateral_modes_match_at(&mut rotor, &MODAL, [1e-8, 1e-7]);
     eprintln!(
         "against ROSS's run_modal (wn, wd, log dec): {:.1e} {:.1e} {:.1e}",
         worst[0], worst[1], worst[2]
@@ -195,7 +180,7 @@ fn torqued_compressor_with_axial_and_torsional_dofs_matches_ross() {
             assert!(e < 1e-8, "{speed}: {kind:?} {m:?}");
         }
     }
-    let w = lateral_modes_match(&mut rotor, &EXACT, [1e-8, 1e-7]);
+    let w = lateral_modes_match_at(&mut rotor, &EXACT, [1e-8, 1e-7]);
     eprintln!(
         "6 DOF, lateral against ROSS's exact eigenvalues: {:.1e} {:.1e} {:.1e}",
         w[0], w[1], w[2]

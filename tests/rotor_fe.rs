@@ -6,6 +6,8 @@
 //! the Jeffcott rotor's internal-damping threshold and unbalance response (closed forms); and
 //! the FE unbalance response against a steady state reached by an RK4 integrator written here.
 
+mod sparse_dense;
+use sparse_dense::assert_sparse_equals_dense;
 use whirl::fe::{Bearing, Disk, Material, Rotor, ShaftElement};
 use whirl::modal::{campbell, modal, stability, unbalance_response, CampbellOptions, ModalOptions};
 use whirl::modal::{Unbalance, Whirl};
@@ -895,22 +897,7 @@ fn sparse_matrices_equal_the_dense_ones() {
                 ("C", &s.damping, &c, speed == 0.0),
                 ("K", &s.stiffness, &k, speed == 0.0),
             ] {
-                let sd = sp.to_dense();
-                let n = de.nrows();
-                for j in 0..n {
-                    let scale = (0..n).fold(0.0f64, |m, i| m.max(de[(i, j)].abs()));
-                    for i in 0..n {
-                        let (a, b) = (sd[(i, j)], de[(i, j)]);
-                        if exact {
-                            assert_eq!(a, b, "{dofs:?} {name}({i}, {j}) at {speed}");
-                        } else {
-                            assert!(
-                                (a - b).abs() <= 1e-15 * scale,
-                                "{dofs:?} {name}({i}, {j}) at {speed}: {a} vs {b}"
-                            );
-                        }
-                    }
-                }
+                assert_sparse_equals_dense(&format!("{dofs:?} {name} at {speed}"), sp, de, exact);
             }
             assert_eq!(pattern(&s.damping), pattern(&base.damping));
             assert_eq!(pattern(&s.stiffness), pattern(&base.stiffness));

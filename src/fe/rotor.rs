@@ -575,26 +575,39 @@ impl Rotor {
     /// to them entry for entry up to one rounding of the Ω terms), in O(nnz) time and memory:
     /// the storage of large rotors, where a dense matrix is the cost.
     pub fn sparse_matrices_at(&self, speed: f64) -> SparseMatrices {
+        let nnz = self.layout.pattern.nnz();
+        let (mut m, mut c, mut k) = (vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]);
+        self.sparse_values_at(speed, [&mut m, &mut c, &mut k]);
+        let pattern = &self.layout.pattern;
+        SparseMatrices {
+            mass: pattern.matrix(m),
+            damping: pattern.matrix(c),
+            stiffness: pattern.matrix(k),
+        }
+    }
+
+    /// The common pattern of [`Rotor::sparse_matrices_at`].
+    pub fn sparse_pattern(&self) -> &Pattern {
+        &self.layout.pattern
+    }
+
+    /// The values of M, C(Ω), K(Ω) at `speed` on [`Rotor::sparse_pattern`], written into
+    /// `[m, c, k]` (each of its length): for sweeps that keep their own buffers.
+    pub fn sparse_values_at(&self, speed: f64, [m, c, k]: [&mut [f64]; 3]) {
         let n = self.ndof();
         let (p, l) = (&self.parts, &self.layout);
-        let nnz = l.pattern.nnz();
         let (mut cb, mut kb) = (Triplets::new(n), Triplets::new(n));
         self.add_bearings(speed, &mut cb, &mut kb);
-        let mut m = vec![0.0; nnz];
-        Pattern::scatter(&p.mass, &l.slots.mass, 1.0, &mut m);
-        let mut c = vec![0.0; nnz];
-        Pattern::scatter(&p.internal_damping, &l.slots.internal_damping, 1.0, &mut c);
-        Pattern::scatter(&p.gyroscopic, &l.slots.gyroscopic, speed, &mut c);
-        Pattern::scatter(&cb, &l.bearing_damping, 1.0, &mut c);
-        let mut k = vec![0.0; nnz];
-        Pattern::scatter(&p.stiffness, &l.slots.stiffness, 1.0, &mut k);
-        Pattern::scatter(&p.circulatory, &l.slots.circulatory, speed, &mut k);
-        Pattern::scatter(&kb, &l.bearing_stiffness, 1.0, &mut k);
-        SparseMatrices {
-            mass: l.pattern.matrix(m),
-            damping: l.pattern.matrix(c),
-            stiffness: l.pattern.matrix(k),
+        for v in [&mut *m, &mut *c, &mut *k] {
+            v.iter_mut().for_each(|x| *x = 0.0);
         }
+        Pattern::scatter(&p.mass, &l.slots.mass, 1.0, m);
+        Pattern::scatter(&p.internal_damping, &l.slots.internal_damping, 1.0, c);
+        Pattern::scatter(&p.gyroscopic, &l.slots.gyroscopic, speed, c);
+        Pattern::scatter(&cb, &l.bearing_damping, 1.0, c);
+        Pattern::scatter(&p.stiffness, &l.slots.stiffness, 1.0, k);
+        Pattern::scatter(&p.circulatory, &l.slots.circulatory, speed, k);
+        Pattern::scatter(&kb, &l.bearing_stiffness, 1.0, k);
     }
 
     /// Adds the bearings' C_b(Ω) and K_b(Ω) (every coefficient kept, zero or not).

@@ -56,8 +56,9 @@ struct ShiftInvert {
 }
 
 impl ShiftInvert {
-    /// Factors K + σC + σ²M; `None` if it is singular to working precision.
-    fn new(a: &SparseMatrices, sigma: f64, scale: f64) -> Option<Self> {
+    /// The pattern, its symbolic LU analysis (done once, whatever the shifts) and the
+    /// workspace; [`ShiftInvert::shift`] then factors.
+    fn analyse(a: &SparseMatrices) -> Option<Self> {
         let n = a.order();
         let (sym, m) = a.mass.parts();
         assert!(
@@ -67,66 +68,71 @@ impl ShiftInvert {
                 && a.stiffness.symbolic().col_ptr() == sym.col_ptr(),
             "M, C and K on one pattern"
         );
-        let (c, k) = (a.damping.val(), a.stiffness.val());
-        let col_ptr = sym.col_ptr().to_vec();
-        let row_idx = sym.row_idx().to_vec();
-        let m_val = m.to_vec();
-        let c_val: Vec<f64> = c.iter().zip(m).map(|(c, m)| c + sigma * m).collect();
-        let a_val: Vec<f64> = (0..m.len())
-            .map(|p| k[p] + sigma * c[p] + sigma * sigma * m[p])
-            .collect();
-        if !a_val.iter().all(|x| x.is_finite()) {
-            return None;
-        }
+        let (col_ptr, row_idx) = (sym.col_ptr().to_vec(), sym.row_idx().to_vec());
         let symbolic =
             factorize_symbolic_lu(sym_of(&col_ptr, &row_idx, n), LuSymbolicParams::default())
                 .ok()?;
         let req = symbolic
             .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let mut op = ShiftInvert {
+        Some(ShiftInvert {
             n,
-            sigma,
-            scale,
+            sigma: 0.0,
+            scale: 1.0,
             col_ptr,
             row_idx,
-            m_val,
-            c_val,
+            m_val: m.to_vec(),
+            c_val: vec![0.0; m.len()],
             symbolic,
             numeric: NumericLu::new(),
             stack: MemBuffer::new(req),
             r: vec![0.0; n],
-        };
-        let a = SparseColMatRef::new(sym_of(&op.col_ptr, &op.row_idx, n), &a_val);
-        op.symbolic
+        })
+    }
+
+    /// Factors K + σC + σ²M (the symbolic analysis reused); false if it is singular to
+    /// working precision.
+    fn shift(&mut self, a: &SparseMatrices, sigma: f64) -> bool {
+        let n = self.n;
+        let (m, c, k) = (a.mass.val(), a.damping.val(), a.stiffness.val());
+        self.sigma = sigma;
+        for (cv, (c, m)) in self.c_val.iter_mut().zip(c.iter().zip(m)) {
+            *cv = c + sigma * m;
+        }
+        let a_val: Vec<f64> = (0..m.len())
+            .map(|p| k[p] + sigma * c[p] + sigma * sigma * m[p])
+            .collect();
+        if !a_val.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let matrix = SparseColMatRef::new(sym_of(&self.col_ptr, &self.row_idx, n), &a_val);
+        if self
+            .symbolic
             .factorize_numeric_lu(
-                &mut op.numeric,
-                a,
+                &mut self.numeric,
+                matrix,
                 Par::Seq,
-                MemStack::new(&mut op.stack),
+                MemStack::new(&mut self.stack),
                 Default::default(),
             )
-            .ok()?;
+            .is_err()
+        {
+            return false;
+        }
         // Singularity check: one solve must reproduce its right-hand side.
         let b: Vec<f64> = (0..n).map(|i| 1.0 + 1.0 / (1.0 + i as f64)).collect();
-        op.r.copy_from_slice(&b);
-        op.solve();
-        let mut worst = 0.0f64;
+        self.r.copy_from_slice(&b);
+        self.solve();
         let mut ax = vec![0.0; n];
         for j in 0..n {
-            for p in op.col_ptr[j]..op.col_ptr[j + 1] {
-                ax[op.row_idx[p]] += a_val[p] * op.r[j];
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                ax[self.row_idx[p]] += a_val[p] * self.r[j];
             }
         }
         let scale = a_val.iter().fold(0.0f64, |s, x| s.max(x.abs()))
-            * op.r.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-        for i in 0..n {
-            worst = worst.max((ax[i] - b[i]).abs());
-        }
-        if worst.is_nan() || worst > 1e-10 * scale.max(f64::MIN_POSITIVE) {
-            return None;
-        }
-        Some(op)
+            * self.r.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        let worst = (0..n).fold(0.0f64, |w, i| w.max((ax[i] - b[i]).abs()));
+        !(worst.is_nan() || worst > 1e-10 * scale.max(f64::MIN_POSITIVE))
     }
 
     fn solve(&mut self) {
@@ -260,13 +266,18 @@ fn run(
     // factored: s_trace grows as h⁻² and on a fine mesh would put σ past the wanted modes. A
     // rounding-level estimate (a rigid-body mode: √(ε ‖K‖/‖M‖) ≈ 1e-8 s_trace) is no bound.
     let trace = trace_scale(a);
+    let mut op = ShiftInvert::analyse(a)?;
     let sigma = options.shift.unwrap_or_else(|| {
-        let lowest = ShiftInvert::new(a, 0.0, 1.0)
-            .and_then(|mut op| op.lowest_frequency())
+        let lowest = (op.shift(a, 0.0))
+            .then(|| op.lowest_frequency())
+            .flatten()
             .filter(|&w| w > 1e-7 * trace);
         -(1e-4 * trace).min(lowest.map_or(f64::INFINITY, |w| 0.25 * w))
     });
-    let mut op = ShiftInvert::new(a, sigma, trace)?;
+    if !op.shift(a, sigma) {
+        return None;
+    }
+    op.scale = trace;
 
     let dim = 2 * n;
     let mut size = options.start_size.max(2 * count + 2).min(dim);

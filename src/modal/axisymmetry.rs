@@ -64,17 +64,19 @@ pub fn complete_doubles(
         return pairs;
     }
     let dot = |u: &[C64], v: &[C64]| -> C64 { u.iter().zip(v).map(|(a, b)| a.conj() * b).sum() };
-    let mut out = pairs.clone();
-    for (lambda, phi) in &pairs {
-        let mut psi = vec![C64::new(0.0, 0.0); phi.len()];
+    let found = pairs.len();
+    let mut out = pairs;
+    for i in 0..found {
+        let lambda = out[i].0;
+        let mut psi = vec![C64::new(0.0, 0.0); out[i].1.len()];
         for (j, &(p, s)) in turn.iter().enumerate() {
-            psi[p] = phi[j] * s;
+            psi[p] = out[i].1[j] * s;
         }
         let before = dot(&psi, &psi).re.sqrt();
         // An orthonormal basis of the modes of λ found so far, then ψ projected off it.
         let mut basis: Vec<Vec<C64>> = Vec::new();
         for (mu, v) in &out {
-            if (*mu - *lambda).norm() <= 1e-8 * lambda.norm() {
+            if (*mu - lambda).norm() <= 1e-8 * lambda.norm() {
                 let mut q = v.clone();
                 for b in &basis {
                     let d = dot(b, &q);
@@ -94,7 +96,7 @@ pub fn complete_doubles(
         let after = dot(&psi, &psi).re.sqrt();
         if after > 1e-4 * before {
             psi.iter_mut().for_each(|z| *z /= after);
-            out.push((*lambda, psi));
+            out.push((lambda, psi));
         }
     }
     out.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));

@@ -53,7 +53,7 @@
 //! m s² + c_e s + k(1 + i η_h sgn ν) = 0) Re λ = −(c_e + k η_h sgn ν / ω)/(2m) on the forward
 //! mode, so Ω_th = ω_n = √(k/m) when η_h > c_e/(m ω_n) = 2ζ_e, otherwise there is none.
 
-use super::modal::{dense_eigenpairs, mac, pencil_null_vector, ModalError};
+use super::modal::{dense_eigenpairs, mac, pencil_null_vector, upper_nearest, ModalError};
 use crate::fe::rotor::{Dof, Rotor};
 
 /// Lateral DOFs per node `[x, y, θx, θy]`: the numbering of [`HystereticProblem::dofs`].
@@ -362,13 +362,7 @@ fn complex_eigenpairs(
         }
     });
     let ev = crate::linalg::complex_eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
-    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-    let mut wanted: Vec<C64> = ev
-        .into_iter()
-        .filter(|z| z.im > 1e-9 * scale.max(1.0))
-        .collect();
-    wanted.sort_by(|a, b| (*a - near).norm().total_cmp(&(*b - near).norm()));
-    wanted.truncate(count);
+    let wanted = upper_nearest(ev, near, count);
     // Different start vectors (`seed`), so an exactly double eigenvalue gets two vectors.
     wanted
         .into_iter()

@@ -344,13 +344,7 @@ pub fn dense_eigenpairs(
 ) -> Result<Vec<(C64, Vec<C64>)>, ModalError> {
     let a = state_matrix_of(mass, damping, stiffness)?;
     let ev = crate::linalg::eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
-    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-    let mut wanted: Vec<C64> = ev
-        .into_iter()
-        .filter(|z| z.im > 1e-9 * scale.max(1.0))
-        .collect();
-    wanted.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
-    wanted.truncate(count);
+    let wanted = upper_nearest(ev, C64::new(0.0, 0.0), count);
     let mut out: Vec<(C64, Vec<C64>)> = Vec::with_capacity(wanted.len());
     for (k, &lambda) in wanted.iter().enumerate() {
         let cluster: Vec<usize> = (0..k)
@@ -374,6 +368,19 @@ pub fn dense_eigenpairs(
         out.push((lambda, shape));
     }
     Ok(out)
+}
+
+/// The `count` eigenvalues of `ev` with Im λ > 0 (beyond rounding: 1e-9 of the largest |λ|)
+/// nearest `near`, nearest first.
+pub(crate) fn upper_nearest(ev: Vec<C64>, near: C64, count: usize) -> Vec<C64> {
+    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+    let mut wanted: Vec<C64> = ev
+        .into_iter()
+        .filter(|z| z.im > 1e-9 * scale.max(1.0))
+        .collect();
+    wanted.sort_by(|a, b| (*a - near).norm().total_cmp(&(*b - near).norm()));
+    wanted.truncate(count);
+    wanted
 }
 
 /// A unit null vector of T(λ) = K + λC + λ²M by two steps of inverse iteration from the

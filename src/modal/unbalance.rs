@@ -104,27 +104,28 @@ pub fn unbalance_response(
         nodes: nodes.to_vec(),
         points: Vec::with_capacity(speeds.len()),
     };
-    // M, C(Ω), K(Ω) share one pattern at every speed: one symbolic factorisation for all.
-    let first = rotor.sparse_matrices_at(speeds.first().copied().unwrap_or(0.0));
-    let sym = first.mass.symbolic();
-    let pattern = SymbolicSparseColMat::new_checked(
+    // M, C(Ω), K(Ω) share one pattern at every speed: one symbolic factorisation for all, the
+    // values refilled in place.
+    let pattern = rotor.sparse_pattern();
+    let nnz = pattern.nnz();
+    let symbolic_pattern = SymbolicSparseColMat::new_checked(
         n,
         n,
-        sym.col_ptr().to_vec(),
+        pattern.col_ptr().to_vec(),
         None,
-        sym.row_idx().to_vec(),
+        pattern.row_idx().to_vec(),
     );
-    let mut a = SparseColMat::new(pattern, vec![C64::new(0.0, 0.0); sym.row_idx().len()]);
+    let mut a = SparseColMat::new(symbolic_pattern, vec![C64::new(0.0, 0.0); nnz]);
     let Ok(symbolic) = SymbolicLu::try_new(a.symbolic()) else {
         result.status = Status::NonFinite {
             at: speeds.first().copied().unwrap_or(0.0),
         };
         return result;
     };
+    let (mut m, mut c, mut k) = (vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]);
     let mut rhs = Mat::<C64>::zeros(n, 1);
     for &speed in speeds {
-        let s = rotor.sparse_matrices_at(speed);
-        let (m, c, k) = (s.mass.val(), s.damping.val(), s.stiffness.val());
+        rotor.sparse_values_at(speed, [&mut m, &mut c, &mut k]);
         for (p, v) in a.val_mut().iter_mut().enumerate() {
             *v = C64::new(k[p] - speed * speed * m[p], speed * c[p]);
         }

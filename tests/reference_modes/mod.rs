@@ -62,3 +62,22 @@ pub fn lateral_modes_match(
     }
     worst
 }
+
+/// [`lateral_modes_match`] at every speed of `reference` (speed [rad/s], its ten modes); the
+/// largest relative errors over all of them.
+#[allow(dead_code)] // not every test binary sweeps speeds
+#[allow(clippy::type_complexity)]
+pub fn lateral_modes_match_at(
+    rotor: &mut Rotor,
+    reference: &[(f64, [(f64, f64, f64); 10])],
+    tol: [f64; 2],
+) -> [f64; 3] {
+    let mut worst = [0.0f64; 3];
+    for (speed, modes) in reference {
+        let e = lateral_modes_match(rotor, *speed, modes, tol);
+        for k in 0..3 {
+            worst[k] = worst[k].max(e[k]);
+        }
+    }
+    worst
+}
