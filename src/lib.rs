@@ -44,6 +44,7 @@ pub mod harmonic;
 pub mod linalg;
 pub mod modal;
 pub mod models;
+pub mod nan_json;
 pub mod plot;
 pub mod study;
 pub mod system;

@@ -105,7 +105,7 @@ impl Lu {
 
     /// Sign of det A (−1, 0 or +1), from the diagonal of U and the pivot parity.
     pub fn det_sign(&self) -> f64 {
-        let mut s = if self.transpositions % 2 == 0 {
+        let mut s = if self.transpositions.is_multiple_of(2) {
             1.0
         } else {
             -1.0

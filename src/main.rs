@@ -1,6 +1,5 @@
 //! The `whirl` command line: parse → resolve → run → exit code.
 
-use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +55,29 @@ impl Observer for Progress {
 impl Drop for Progress {
     fn drop(&mut self) {
         self.0.finish_and_clear();
+    }
+}
+
+/// SIGINT asks the running analysis to stop after its current point (its partial result and
+/// summary entry are written, exit 130); a second SIGINT ends the process at once (a later run
+/// into the folder removes any temporaries it left).
+fn stop_on_sigint() {
+    #[cfg(unix)]
+    {
+        extern "C" fn on_sigint(_: libc::c_int) {
+            if whirl::system::interrupt::requested() {
+                // SAFETY: _exit is async-signal-safe.
+                unsafe { libc::_exit(130) };
+            }
+            whirl::system::interrupt::request();
+        }
+        // SAFETY: the handler only touches an atomic flag and calls _exit.
+        unsafe {
+            libc::signal(
+                libc::SIGINT,
+                on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
+            );
+        }
     }
 }
 
@@ -115,12 +137,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     return Ok(ExitCode::from(2));
                 }
             }
-            let dir = out.unwrap_or_else(|| PathBuf::from("output").join(&s.name));
-            // An output folder that cannot be made is bad input: nothing has run yet.
-            if let Err(e) = std::fs::create_dir_all(&dir) {
-                eprintln!("{}: cannot create the output folder: {e}", dir.display());
-                return Ok(ExitCode::from(2));
-            }
+            let path = out.unwrap_or_else(|| PathBuf::from("output").join(&s.name));
+            // An output folder that cannot be made or is in use is bad input: nothing has run.
+            let dir = match whirl::study::OutputDir::open(&path) {
+                Ok(d) => d,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(ExitCode::from(2));
+                }
+            };
+            stop_on_sigint();
             let mut bars = |name: &str| -> Box<dyn Observer> {
                 let bar = indicatif::ProgressBar::with_draw_target(
                     Some(1000),
@@ -133,8 +159,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 bar.set_message(name.to_string());
                 Box::new(Progress(bar))
             };
-            let summary = whirl::study::run(&s, &dir, only.as_deref(), &mut bars)
-                .with_context(|| format!("writing into {}", dir.display()))?;
+            let summary = whirl::study::run(&s, &dir, only.as_deref(), &mut bars)?;
             for a in &summary.analyses {
                 println!(
                     "{:<16} {:<13} {:<20} {:>8.3} s  {} events",
@@ -144,9 +169,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     a.wall_seconds,
                     a.events.len()
                 );
+                if let Some(e) = &a.error {
+                    eprintln!("error: {e}");
+                }
             }
-            println!("wrote {}", dir.display());
-            Ok(if summary.all_succeeded() {
+            println!("wrote {}", path.display());
+            Ok(if summary.interrupted() {
+                ExitCode::from(130)
+            } else if summary.all_succeeded() {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(1)

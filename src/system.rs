@@ -268,6 +268,8 @@ pub enum Status {
     CorrectorFailed { at: f64, residual: Option<f64> },
     /// A Poincaré section was not crossed before the time limit; `at` is the time reached [s].
     SectionNotCrossed { at: f64 },
+    /// Stopped on request ([`interrupt`], SIGINT in the CLI) after the point at `at`.
+    Interrupted { at: f64 },
 }
 
 impl Status {
@@ -292,6 +294,7 @@ impl Status {
             Status::NonFinite { .. } => "non_finite",
             Status::CorrectorFailed { .. } => "corrector_failed",
             Status::SectionNotCrossed { .. } => "section_not_crossed",
+            Status::Interrupted { .. } => "interrupted",
         }
     }
 }
@@ -322,6 +325,28 @@ pub trait Observer {
     fn point(&mut self, _parameter: f64, _state: &[f64], _stable: Option<bool>) {}
     /// A fraction of the run in [0, 1] is done.
     fn progress(&mut self, _fraction: f64) {}
+}
+
+/// A process-wide request to stop long runs early. The CLI raises it on SIGINT; solvers poll
+/// it once per accepted point (continuation step, sweep value, integration step) and end with
+/// [`Status::Interrupted`], keeping what they finished.
+pub mod interrupt {
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    static REQUESTED: AtomicBool = AtomicBool::new(false);
+
+    /// Asks every running solver to stop after its current point (async-signal-safe).
+    pub fn request() {
+        REQUESTED.store(true, Ordering::Relaxed);
+    }
+    /// Whether a stop was requested.
+    pub fn requested() -> bool {
+        REQUESTED.load(Ordering::Relaxed)
+    }
+    /// Withdraws the request (for library users running several studies in one process).
+    pub fn clear() {
+        REQUESTED.store(false, Ordering::Relaxed);
+    }
 }
 
 /// An observer that ignores everything.

@@ -61,6 +61,9 @@ fn every_bundled_study_runs_and_writes_its_files() {
             .unwrap();
             assert_eq!(json["schema_version"], 1);
             assert!(csv.lines().count() > 1, "{name}: no CSV rows");
+            // Every result the tool writes re-plots (the cascade's overlay used to carry NaN
+            // as `null` that could not be read back).
+            support::assert_replots(&tmp.path().join(format!("{name}.json")));
             // Branches: one CSV row per point, header first.
             if let Some(points) = json["points"].as_array() {
                 assert_eq!(csv.lines().count() - 1, points.len(), "{name}");

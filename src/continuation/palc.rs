@@ -556,6 +556,9 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         }
         let (lo, hi) = (self.p_start.min(self.p_end), self.p_start.max(self.p_end));
         loop {
+            if crate::system::interrupt::requested() {
+                return self.finish(Status::Interrupted { at: base.y[n] });
+            }
             if self.ds < self.opts.step_min {
                 return self.finish(Status::StepSizeTooSmall { at: base.y[n] });
             }

@@ -141,13 +141,16 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub struct Overlay {
     /// The analysis the branch comes from.
     pub analysis: String,
-    /// Parameter values.
+    /// Parameter values (NaN between two branches).
+    #[serde(deserialize_with = "crate::nan_json::vec")]
     pub parameter: Vec<f64>,
-    /// The plotted component of the orbit's section point.
+    /// The plotted component of the orbit's section point (NaN between two branches).
+    #[serde(deserialize_with = "crate::nan_json::vec")]
     pub value: Vec<f64>,
     /// Stability per point, when known.
     pub stable: Vec<Option<bool>>,
     /// Located events: (kind, parameter, value).
+    #[serde(deserialize_with = "crate::nan_json::labelled")]
     pub events: Vec<(String, f64, f64)>,
 }
 
@@ -287,6 +290,9 @@ pub fn bifurcation_diagram<S: SectionSampler>(
                 let mut s = sampler.clone();
                 let mut state = initial.to_vec();
                 for (step, &i) in task.indices.iter().enumerate() {
+                    if crate::system::interrupt::requested() {
+                        return;
+                    }
                     let value = run_value(&mut s, &mut state, initial, task.direction, i, grid);
                     if tx.send((key(task, step, i), value)).is_err() {
                         return;
@@ -302,6 +308,9 @@ pub fn bifurcation_diagram<S: SectionSampler>(
                 .collect();
             let steps = tasks.iter().map(|t| t.indices.len()).max().unwrap_or(0);
             for step in 0..steps {
+                if crate::system::interrupt::requested() {
+                    return;
+                }
                 for (task, (s, state)) in tasks.iter().zip(runs.iter_mut()) {
                     let Some(&i) = task.indices.get(step) else {
                         continue;
@@ -329,12 +338,19 @@ pub fn bifurcation_diagram<S: SectionSampler>(
             }
         }
     });
-    let status = values
-        .iter()
-        .map(|v| &v.status)
-        .find(|s| !s.is_success())
-        .cloned()
-        .unwrap_or(Status::Success);
+    // A stop request leaves values unsampled: that, not a failure of one value, is the news.
+    let status = match values.last() {
+        Some(v) if values.len() < total || matches!(v.status, Status::Interrupted { .. }) => {
+            Status::Interrupted { at: v.parameter }
+        }
+        None if total > 0 => Status::Interrupted { at: f64::NAN },
+        _ => values
+            .iter()
+            .map(|v| &v.status)
+            .find(|s| !s.is_success())
+            .cloned()
+            .unwrap_or(Status::Success),
+    };
     Diagram {
         schema_version: SCHEMA_VERSION,
         kind: "bifurcation_diagram".into(),

@@ -174,7 +174,7 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64, window: Window) -> (Vec<f64>, Vec<
         .iter()
         .enumerate()
         .map(|(k, c)| {
-            let single = k == 0 || (n % 2 == 0 && k == m - 1);
+            let single = k == 0 || (n.is_multiple_of(2) && k == m - 1);
             c.norm() / gain * if single { 1.0 } else { 2.0 }
         })
         .collect();

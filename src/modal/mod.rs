@@ -22,4 +22,7 @@ pub use critical_speeds::{critical_speed_analysis, CriticalSpeedsResult};
 pub use modal::{modal, ModalOptions, ModalResult, Mode, Whirl};
 pub use stability::{stability, StabilityResult};
 pub use stability_map::{stability_map, StabilityMapPoint, StabilityMapResult};
-pub use unbalance::{unbalance_response, NodeResponse, Unbalance, UnbalancePoint, UnbalanceResult};
+pub use unbalance::{
+    unbalance_response, unbalance_response_streamed, NodeResponse, Unbalance, UnbalancePoint,
+    UnbalanceResult,
+};

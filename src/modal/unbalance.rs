@@ -95,6 +95,18 @@ pub fn unbalance_response(
     speeds: &[f64],
     nodes: &[usize],
 ) -> UnbalanceResult {
+    unbalance_response_streamed(rotor, unbalances, speeds, nodes, &mut |_| {})
+}
+
+/// [`unbalance_response`] handing each finished speed to `on_point` as it is solved (the CLI
+/// streams CSV rows from it); stops with [`Status::Interrupted`] when a stop is requested.
+pub fn unbalance_response_streamed(
+    rotor: &Rotor,
+    unbalances: &[Unbalance],
+    speeds: &[f64],
+    nodes: &[usize],
+    on_point: &mut dyn FnMut(&UnbalancePoint),
+) -> UnbalanceResult {
     let n = rotor.ndof();
     let mut result = UnbalanceResult {
         schema_version: SCHEMA_VERSION,
@@ -125,6 +137,12 @@ pub fn unbalance_response(
     let (mut m, mut c, mut k) = (vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]);
     let mut rhs = Mat::<C64>::zeros(n, 1);
     for &speed in speeds {
+        if crate::system::interrupt::requested() {
+            result.status = Status::Interrupted {
+                at: result.points.last().map_or(f64::NAN, |p| p.speed),
+            };
+            return result;
+        }
         rotor.sparse_values_at(speed, [&mut m, &mut c, &mut k]);
         for (p, v) in a.val_mut().iter_mut().enumerate() {
             *v = C64::new(k[p] - speed * speed * m[p], speed * c[p]);
@@ -159,7 +177,9 @@ pub fn unbalance_response(
                 major: ((x + iy).norm() + (x - iy).norm()) / 2.0,
             });
         }
-        result.points.push(UnbalancePoint { speed, responses });
+        let point = UnbalancePoint { speed, responses };
+        on_point(&point);
+        result.points.push(point);
     }
     result
 }

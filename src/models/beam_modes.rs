@@ -125,7 +125,7 @@ pub(super) fn cofactors(m: &[[f64; 4]; 4], r: usize) -> [f64; 4] {
                 s[ii][jj] = m[i][j];
             }
         }
-        let sign = if (r + c) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if (r + c).is_multiple_of(2) { 1.0 } else { -1.0 };
         *o = sign * det3(&s);
     }
     out

@@ -7,7 +7,6 @@ mod time;
 
 pub use response::{fold_curve, response_curve};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
-pub use style::partial_path;
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};
 
 /// Why a plot could not be written.

@@ -64,34 +64,11 @@ pub(crate) trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
-/// `dir/.NAME.partial.EXT` beside `dir/NAME.EXT`: where a file is written before it is renamed
-/// into place (the extension is kept, since the PNG encoder chooses its format by it).
-pub fn partial_path(path: &Path) -> std::path::PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy())
-        .unwrap_or_default();
-    let name = match path.extension() {
-        Some(e) => format!(".{stem}.partial.{}", e.to_string_lossy()),
-        None => format!(".{stem}.partial"),
-    };
-    path.with_file_name(name)
-}
-
-/// Draws `figure` into `path`, choosing SVG or PNG by the extension. The figure is drawn into
-/// [`partial_path`] and renamed into place, so a failed draw leaves no half-written plot.
+/// Draws `figure` into `path`, choosing SVG or PNG by the extension. The study layer hands it
+/// a fresh temporary and renames it into place (`study::output`), so a failed draw leaves no
+/// half-written plot.
 pub(crate) fn render(figure: &impl Figure, path: &Path) -> Result<(), PlotError> {
-    let tmp = partial_path(path);
-    let drawn = draw_file(figure, path, &tmp).and_then(|()| {
-        std::fs::rename(&tmp, path).map_err(|e| PlotError::Draw {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
-    });
-    if drawn.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    drawn
+    draw_file(figure, path, path)
 }
 
 /// Draws `figure` into `target` with the backend that `path`'s extension names.

@@ -2,6 +2,8 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod output;
+mod replot;
 pub mod resolve;
 pub mod resolve_time;
 pub mod ross;
@@ -14,8 +16,10 @@ pub mod schema;
 pub mod time_kinds;
 
 pub use error::StudyError;
+pub use output::{OutputDir, OutputError};
+pub use replot::replot;
 pub use resolve::{load, resolve, resolve_in, Study};
-pub use run::{replot, run, Summary};
+pub use run::{run, Summary};
 
 /// One line per model kind, analysis kind and nonlinear element kind, for `whirl list`.
 pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {

@@ -1,28 +1,31 @@
 //! Run a resolved study and write its outputs: NAME.json, NAME.csv (streamed while the branch
 //! grows), NAME.svg, NAME.png per analysis, and summary.json.
 
+use super::output::{OutputDir, OutputError, Staged};
 use super::resolve::Study;
 use super::schema::{AnalysisKind, AnalysisSpec};
 use crate::harmonic::fold_curve::{fold_curve, FoldCurve, FoldEvent};
 use crate::harmonic::response::{continue_response, dof_amplitudes, CurveEvent, ResponseCurve};
 use crate::system::{Observer, ParamId, SecondOrderSystem, Status};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// One event in summary.json.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SummaryEvent {
     /// Event kind.
     pub kind: String,
     /// Continuation parameter at the event.
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub parameter: f64,
-    /// Plotted measure at the event.
+    /// Plotted measure at the event (NaN, written `null`, when it has none).
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub amplitude: f64,
     /// ω at the event, for fold curves.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<f64>,
 }
 
@@ -49,26 +52,38 @@ impl From<&FoldEvent> for SummaryEvent {
 }
 
 /// One analysis in summary.json.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SummaryEntry {
     /// Analysis name.
     pub name: String,
     /// Analysis kind.
     pub kind: String,
-    /// `success` or the failure label.
+    /// `success`, the failure label of the numerics, or `write_failed` when its files could
+    /// not be written (then `files` is empty and `error` says why).
     pub status: String,
-    /// The full status.
+    /// The full status of the numerics.
     pub detail: Status,
     /// Wall time [s].
     pub wall_seconds: f64,
-    /// Files written.
+    /// Files this run wrote for the analysis (all of them or none: they are put in place
+    /// together).
     pub files: Vec<String>,
     /// Located special points.
     pub events: Vec<SummaryEvent>,
+    /// Why the files could not be written.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl SummaryEntry {
+    /// True when the numerics succeeded and the files were written.
+    pub fn succeeded(&self) -> bool {
+        self.detail.is_success() && self.error.is_none()
+    }
 }
 
 /// summary.json.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
     /// Study name.
     pub study: String,
@@ -81,30 +96,13 @@ pub struct Summary {
 impl Summary {
     /// True when every analysis succeeded.
     pub fn all_succeeded(&self) -> bool {
-        self.analyses.iter().all(|a| a.detail.is_success())
+        self.analyses.iter().all(SummaryEntry::succeeded)
     }
-}
-
-/// Output failures (I/O, plotting).
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// A file could not be written.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A plot failed.
-    #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
-}
-
-pub(super) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
-    move |source| OutputError::Io {
-        path: path.display().to_string(),
-        source,
+    /// True when the run was stopped by an interrupt (SIGINT).
+    pub fn interrupted(&self) -> bool {
+        self.analyses
+            .iter()
+            .any(|a| matches!(a.detail, Status::Interrupted { .. }))
     }
 }
 
@@ -165,70 +163,83 @@ impl Observer for StreamObserver<'_, '_> {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file, so a file is never half-written.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let tmp = crate::plot::partial_path(path);
-    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
-}
-
-/// Writes `value` as pretty JSON to `path`, atomically.
-pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), OutputError> {
-    let text = serde_json::to_string_pretty(value).expect("results serialise");
-    write_atomic(path, text.as_bytes())
-}
-
-/// Runs every analysis (or only `only`) of `study` into `dir`. `progress` sees every point.
+/// Runs every analysis (or only `only`) of `study` into `dir`; `progress` sees every point.
+/// Returns the entries of this run.
+///
+/// summary.json is rewritten after every analysis, so an interrupted study still says what
+/// finished; entries of an earlier run of the same study whose analyses were not run again
+/// (`--only`) are kept, so it lists every result in the folder. A stop requested through
+/// [`crate::system::interrupt`] ends the current analysis with its partial result and runs no
+/// further one.
 pub fn run(
     study: &Study,
-    dir: &Path,
+    dir: &OutputDir,
     only: Option<&str>,
     progress: &mut dyn FnMut(&str) -> Box<dyn Observer>,
 ) -> Result<Summary, OutputError> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let mut summary = Summary {
+    let mut this_run = Summary {
         study: study.name.clone(),
         whirl_version: env!("CARGO_PKG_VERSION").to_string(),
         analyses: Vec::new(),
     };
-    // Rewritten after every analysis, so an interrupted study still says what finished.
-    write_json(&dir.join("summary.json"), &summary)?;
+    let mut file = earlier_summary(dir, &study.name).unwrap_or_else(|| this_run.clone());
     let mut earlier = Vec::new();
     for a in &study.analyses {
         if only.is_some_and(|o| o != a.name()) {
             continue;
         }
+        let t0 = Instant::now();
         let mut obs = progress(a.name());
-        let entry = run_one(study, a, dir, &mut earlier, obs.as_mut())?;
-        summary.analyses.push(entry);
-        write_json(&dir.join("summary.json"), &summary)?;
+        let mut stage = dir.stage(a.name());
+        let outcome = run_one(study, a, &mut stage, &mut earlier, obs.as_mut());
+        drop(obs);
+        let entry = match outcome.and_then(|(status, events)| {
+            let files = stage.commit()?;
+            Ok((status, events, files))
+        }) {
+            Ok((status, events, files)) => entry(a, status, events, files, None, t0),
+            Err(e) => entry(a, Status::Success, Vec::new(), Vec::new(), Some(e), t0),
+        };
+        match file.analyses.iter_mut().find(|e| e.name == entry.name) {
+            Some(old) => *old = entry.clone(),
+            None => file.analyses.push(entry.clone()),
+        }
+        this_run.analyses.push(entry);
+        let text = serde_json::to_string_pretty(&file).expect("summaries serialise");
+        dir.write_file("summary.json", text.as_bytes())?;
+        if crate::system::interrupt::requested() {
+            break;
+        }
     }
-    Ok(summary)
+    Ok(this_run)
+}
+
+/// The summary an earlier run of study `name` left in `dir`, if it is one.
+fn earlier_summary(dir: &OutputDir, name: &str) -> Option<Summary> {
+    let text = std::fs::read_to_string(dir.path().join("summary.json")).ok()?;
+    let s: Summary = serde_json::from_str(&text).ok()?;
+    (s.study == name).then_some(s)
 }
 
 fn run_one(
     study: &Study,
     a: &AnalysisSpec,
-    dir: &Path,
+    out: &mut Staged,
     earlier: &mut super::run_time::Earlier,
     progress: &mut dyn Observer,
-) -> Result<SummaryEntry, OutputError> {
-    let t0 = Instant::now();
+) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let name = a.name();
     if let (super::dynamics::Model::Rotor(r), AnalysisKind::Rotor(kind)) = (&study.model, &a.kind) {
-        let (status, events) = super::run_rotor::run(r, kind, name, dir)?;
-        return Ok(entry(a, status, events, t0));
+        return super::run_rotor::run(r, kind, out);
     }
     let Some(model) = study.model.matrix().filter(|_| a.is_harmonic()) else {
-        let (status, events) =
-            super::run_time::run(&study.model, name, &a.kind, dir, earlier, progress)?;
-        return Ok(entry(a, status, events, t0));
+        return super::run_time::run(&study.model, name, &a.kind, out, earlier, progress);
     };
-    let (status, events) = match &a.kind {
+    match &a.kind {
         AnalysisKind::Rotor(_) => unreachable!("resolve checks rotor analyses have rotor models"),
         AnalysisKind::Frf(f) => {
             let range = (ParamId::omega(), f.omega[0], f.omega[1], 0.0);
-            run_response(model, a, range, dir, earlier, progress)?
+            run_response(model, a, range, out, earlier, progress)
         }
         AnalysisKind::Continuation(c) => {
             let range = (
@@ -237,7 +248,7 @@ fn run_one(
                 c.range[1],
                 c.omega,
             );
-            run_response(model, a, range, dir, earlier, progress)?
+            run_response(model, a, range, out, earlier, progress)
         }
         AnalysisKind::FoldCurve(f) => {
             let curve = fold_curve(
@@ -252,29 +263,35 @@ fn run_one(
                 a.common.response_dof,
                 progress,
             );
-            write_fold_csv(&curve, &dir.join(format!("{name}.csv")))?;
-            write_json(&dir.join(format!("{name}.json")), &curve)?;
-            render(dir, name, |p| crate::plot::fold_curve(&curve, p))?;
-            (curve.status, curve.events.iter().map(Into::into).collect())
+            out.write("csv", fold_csv(&curve).as_bytes())?;
+            out.json(&curve)?;
+            out.render(|p| crate::plot::fold_curve(&curve, p))?;
+            Ok((curve.status, curve.events.iter().map(Into::into).collect()))
         }
         _ => unreachable!("time-domain kinds run in run_time.rs"),
-    };
-    Ok(entry(a, status, events, t0))
+    }
 }
 
-fn entry(a: &AnalysisSpec, status: Status, events: Vec<SummaryEvent>, t0: Instant) -> SummaryEntry {
-    let name = a.name();
+fn entry(
+    a: &AnalysisSpec,
+    status: Status,
+    events: Vec<SummaryEvent>,
+    files: Vec<String>,
+    error: Option<OutputError>,
+    t0: Instant,
+) -> SummaryEntry {
     SummaryEntry {
-        name: name.to_string(),
+        name: a.name().to_string(),
         kind: a.kind().to_string(),
-        status: status.label().to_string(),
+        status: match error {
+            Some(_) => "write_failed".to_string(),
+            None => status.label().to_string(),
+        },
         detail: status,
         wall_seconds: t0.elapsed().as_secs_f64(),
-        files: ["json", "csv", "svg", "png"]
-            .iter()
-            .map(|e| format!("{name}.{e}"))
-            .collect(),
+        files,
         events,
+        error: error.map(|e| e.to_string()),
     }
 }
 
@@ -283,13 +300,13 @@ fn run_response(
     model: &crate::models::MechanicalModel,
     a: &AnalysisSpec,
     (param, from, to, omega): (ParamId, f64, f64, f64),
-    dir: &Path,
+    out: &mut Staged,
     earlier: &mut super::run_time::Earlier,
     progress: &mut dyn Observer,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let name = a.name();
-    let csv_path = dir.join(format!("{name}.csv"));
-    let file = File::create(&csv_path).map_err(io_err(&csv_path))?;
+    let csv_path = out.path("csv");
+    let file = out.create("csv")?;
     let mut csv = CsvStream {
         out: BufWriter::new(file),
         ndof: model.ndof(),
@@ -312,14 +329,14 @@ fn run_response(
         a.common.response_dof,
         &mut obs,
     );
-    finish_curve(name, dir, (&csv_path, csv.error.take()), curve, earlier)
+    finish_curve(name, out, (&csv_path, csv.error.take()), curve, earlier)
 }
 
 /// Ends a streamed branch analysis: reports a CSV write error, writes the JSON and the plots,
 /// and keeps the curve for later overlays.
 pub(super) fn finish_curve(
     name: &str,
-    dir: &Path,
+    out: &mut Staged,
     (csv_path, csv_error): (&Path, Option<std::io::Error>),
     curve: ResponseCurve,
     earlier: &mut super::run_time::Earlier,
@@ -330,15 +347,15 @@ pub(super) fn finish_curve(
             source: e,
         });
     }
-    write_json(&dir.join(format!("{name}.json")), &curve)?;
-    render(dir, name, |p| crate::plot::response_curve(&curve, p))?;
+    out.json(&curve)?;
+    out.render(|p| crate::plot::response_curve(&curve, p))?;
     let events = curve.events.iter().map(Into::into).collect();
     let status = curve.status.clone();
     earlier.push((name.to_string(), curve));
     Ok((status, events))
 }
 
-fn write_fold_csv(curve: &FoldCurve, path: &Path) -> Result<(), OutputError> {
+fn fold_csv(curve: &FoldCurve) -> String {
     let mut s = format!("omega,{},amplitude\n", curve.parameter);
     for p in &curve.points {
         s.push_str(&format!(
@@ -346,84 +363,5 @@ fn write_fold_csv(curve: &FoldCurve, path: &Path) -> Result<(), OutputError> {
             p.omega, p.parameter, p.amplitude
         ));
     }
-    write_atomic(path, s.as_bytes())
-}
-
-/// Renders NAME.svg and NAME.png with `draw`; returns their paths.
-pub(crate) fn render(
-    dir: &Path,
-    name: &str,
-    draw: impl Fn(&Path) -> Result<(), crate::plot::PlotError>,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let mut files = Vec::new();
-    for ext in ["svg", "png"] {
-        let path = dir.join(format!("{name}.{ext}"));
-        draw(&path)?;
-        files.push(path);
-    }
-    Ok(files)
-}
-
-/// Re-renders the plots of a saved result `DIR/NAME.json` without solving.
-pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
-    let text = std::fs::read_to_string(json).map_err(|e| format!("{}: {e}", json.display()))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a whirl result: {e}", json.display()))?;
-    let dir = json.parent().unwrap_or(Path::new("."));
-    let name = json
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .ok_or_else(|| format!("{}: expected a file NAME.json", json.display()))?;
-    let kind = value
-        .get("kind")
-        .and_then(|k| k.as_str())
-        .unwrap_or("")
-        .to_string();
-    let bad = |e: serde_json::Error| format!("{}: {e}", json.display());
-    let files = match kind.as_str() {
-        "frf" | "continuation" | "shooting" => {
-            let c: ResponseCurve = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::response_curve(&c, p))
-        }
-        "fold_curve" => {
-            let c: FoldCurve = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::fold_curve(&c, p))
-        }
-        "bifurcation_diagram" => {
-            let d: crate::explore::Diagram = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::bifurcation_diagram(&d, p))
-        }
-        "period_doubling_cascade" => {
-            let c: super::run_time::CascadeResult = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| {
-                crate::plot::bifurcation_diagram(&c.diagram, p)
-            })
-        }
-        "time_series" | "phase_portrait" | "orbit" | "poincare_map" => {
-            let t: crate::explore::Trajectory = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::trajectory(&t, p))
-        }
-        "spectrum" => {
-            let s: crate::explore::Spectrum = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::spectrum(&s, p))
-        }
-        "lyapunov" => {
-            let l: crate::explore::LyapunovEstimate = serde_json::from_value(value).map_err(bad)?;
-            render(dir, name, |p| crate::plot::lyapunov(&l, p))
-        }
-        other => {
-            if let Some(r) = super::run_rotor::replot(other, value, dir, name) {
-                return r.map_err(|e| format!("{}: {e}", json.display()));
-            }
-            return Err(format!(
-                "{}: unknown result kind `{other}`; expected a whirl result file (frf, \
-                 continuation, shooting, fold_curve, bifurcation_diagram, time_series, \
-                 phase_portrait, orbit, poincare_map, spectrum, lyapunov, \
-                 period_doubling_cascade, modal, campbell, critical_speeds, stability, \
-                 unbalance_response or stability_map)",
-                json.display()
-            ));
-        }
-    };
-    files.map_err(|e| e.to_string())
+    s
 }

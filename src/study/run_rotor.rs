@@ -2,17 +2,18 @@
 //! critical speeds, stability, unbalance response and stability maps, with their CSV, JSON
 //! and plots, and re-plotting their saved results.
 
+use super::output::{OutputError, Staged};
 use super::rotor::RotorModel;
 use super::rotor_analyses::RotorAnalysis;
-use super::run::{render, write_atomic, write_json, OutputError, SummaryEvent};
+use super::run::SummaryEvent;
 use crate::modal::hysteretic_rotor::{lossy_campbell, lossy_modal, lossy_stability};
 use crate::modal::{
-    campbell, critical_speed_analysis, modal, stability, unbalance_response, CampbellOptions,
-    CampbellPoint, CampbellResult, CriticalSpeedsResult, ModalOptions, ModalResult, Unbalance,
-    UnbalanceResult,
+    campbell, critical_speed_analysis, modal, stability, unbalance_response_streamed,
+    CampbellOptions, CampbellPoint, CampbellResult, CriticalSpeedsResult, ModalOptions,
+    ModalResult, Unbalance, UnbalancePoint, UnbalanceResult,
 };
 use crate::system::Status;
-use std::path::Path;
+use std::io::Write;
 
 fn linspace(r: [f64; 2], n: usize) -> Vec<f64> {
     crate::explore::bifurcation::grid(r[0], r[1], n)
@@ -69,24 +70,26 @@ fn critical_csv(r: &CriticalSpeedsResult) -> String {
     s
 }
 
-fn unbalance_csv(r: &UnbalanceResult) -> String {
+fn unbalance_header(nodes: &[usize]) -> String {
     let mut s = String::from("speed");
-    for n in &r.nodes {
+    for n in nodes {
         for q in ["x_amplitude", "x_phase", "y_amplitude", "y_phase", "major"] {
             s.push_str(&format!(",node{n}.{q}"));
         }
     }
     s.push('\n');
-    for p in &r.points {
-        s.push_str(&format!("{:.12e}", p.speed));
-        for q in &p.responses {
-            s.push_str(&format!(
-                ",{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
-                q.x_amplitude, q.x_phase, q.y_amplitude, q.y_phase, q.major
-            ));
-        }
-        s.push('\n');
+    s
+}
+
+fn unbalance_row(p: &UnbalancePoint) -> String {
+    let mut s = format!("{:.12e}", p.speed);
+    for q in &p.responses {
+        s.push_str(&format!(
+            ",{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
+            q.x_amplitude, q.x_phase, q.y_amplitude, q.y_phase, q.major
+        ));
     }
+    s.push('\n');
     s
 }
 
@@ -102,16 +105,14 @@ fn critical_events(c: &CampbellResult) -> Vec<SummaryEvent> {
         .collect()
 }
 
-/// Runs a rotordynamic analysis named `name` into `dir`: NAME.json, NAME.csv, NAME.svg,
+/// Runs a rotordynamic analysis into the stage `out`: NAME.json, NAME.csv, NAME.svg,
 /// NAME.png. Returns the status and the summary events.
 pub fn run(
     model: &RotorModel,
     a: &RotorAnalysis,
-    name: &str,
-    dir: &Path,
+    out: &mut Staged,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let mut rotor = model.rotor.clone();
-    let file = |ext: &str| dir.join(format!("{name}.{ext}"));
     match a {
         RotorAnalysis::Modal(m) => {
             let options = ModalOptions { modes: m.modes };
@@ -119,9 +120,9 @@ pub fn run(
                 Some(loss) => lossy_modal(&rotor, loss, m.speed, &options),
                 None => modal(&mut rotor, m.speed, &options),
             };
-            write_atomic(&file("csv"), modal_csv(&r).as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::modal(&r, p))?;
+            out.write("csv", modal_csv(&r).as_bytes())?;
+            out.json(&r)?;
+            out.render(|p| crate::plot::modal(&r, p))?;
             Ok((r.status, Vec::new()))
         }
         RotorAnalysis::Campbell(s) => {
@@ -134,9 +135,9 @@ pub fn run(
                 Some(loss) => lossy_campbell(&rotor, loss, &speeds, &opts),
                 None => campbell(&mut rotor, &speeds, &opts),
             };
-            write_atomic(&file("csv"), campbell_csv(&r.points).as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::campbell(&r, p))?;
+            out.write("csv", campbell_csv(&r.points).as_bytes())?;
+            out.json(&r)?;
+            out.render(|p| crate::plot::campbell(&r, p))?;
             Ok((r.status.clone(), critical_events(&r)))
         }
         RotorAnalysis::CriticalSpeeds(s) => {
@@ -145,9 +146,9 @@ pub fn run(
                 orders: s.orders.clone(),
             };
             let r = critical_speed_analysis(&mut rotor, &linspace(s.speed, s.points), &opts);
-            write_atomic(&file("csv"), critical_csv(&r).as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::campbell(&r.campbell, p))?;
+            out.write("csv", critical_csv(&r).as_bytes())?;
+            out.json(&r)?;
+            out.render(|p| crate::plot::campbell(&r.campbell, p))?;
             Ok((r.status.clone(), critical_events(&r.campbell)))
         }
         RotorAnalysis::Stability(s) => {
@@ -156,9 +157,9 @@ pub fn run(
                 Some(loss) => lossy_stability(&rotor, loss, &speeds, s.modes),
                 None => stability(&mut rotor, &speeds, s.modes),
             };
-            write_atomic(&file("csv"), campbell_csv(&r.points).as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::stability(&r, p))?;
+            out.write("csv", campbell_csv(&r.points).as_bytes())?;
+            out.json(&r)?;
+            out.render(|p| crate::plot::stability(&r, p))?;
             let events = r
                 .threshold_speed
                 .map(|t| SummaryEvent {
@@ -187,10 +188,24 @@ pub fn run(
                 nodes.sort_unstable();
                 nodes.dedup();
             }
-            let r = unbalance_response(&rotor, &unbalances, &linspace(u.speed, u.points), &nodes);
-            write_atomic(&file("csv"), unbalance_csv(&r).as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::unbalance(&r, p))?;
+            // Rows streamed into the CSV's temporary as speeds are solved.
+            let csv_path = out.path("csv");
+            let mut csv = std::io::BufWriter::new(out.create("csv")?);
+            let mut error = csv.write_all(unbalance_header(&nodes).as_bytes()).err();
+            let speeds = linspace(u.speed, u.points);
+            let r = unbalance_response_streamed(&rotor, &unbalances, &speeds, &nodes, &mut |p| {
+                if error.is_none() {
+                    error = csv
+                        .write_all(unbalance_row(p).as_bytes())
+                        .and_then(|()| csv.flush())
+                        .err();
+                }
+            });
+            if let Some(e) = error.or_else(|| csv.into_inner().err().map(|e| e.into_error())) {
+                return Err(super::output::io_err(&csv_path)(e));
+            }
+            out.json(&r)?;
+            out.render(|p| crate::plot::unbalance(&r, p))?;
             Ok((r.status.clone(), Vec::new()))
         }
         RotorAnalysis::StabilityMap(m) => {
@@ -207,55 +222,38 @@ pub fn run(
                     p.speed, p.axial_force, p.growth, p.stable as u8
                 ));
             }
-            write_atomic(&file("csv"), csv.as_bytes())?;
-            write_json(&file("json"), &r)?;
-            render(dir, name, |p| crate::plot::stability_map(&r, p))?;
+            out.write("csv", csv.as_bytes())?;
+            out.json(&r)?;
+            out.render(|p| crate::plot::stability_map(&r, p))?;
             Ok((r.status.clone(), Vec::new()))
         }
     }
 }
 
-/// Re-renders a saved rotordynamic result of `kind`; `None` when the kind is not one.
-pub fn replot(
+/// Re-renders a saved rotordynamic result of `kind` into `out`; `None` when the kind is not
+/// one of them.
+pub(super) fn replot(
     kind: &str,
     value: serde_json::Value,
-    dir: &Path,
-    name: &str,
-) -> Option<Result<Vec<std::path::PathBuf>, String>> {
-    let bad = |e: serde_json::Error| e.to_string();
-    let out = match kind {
-        "modal" => serde_json::from_value::<ModalResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::modal(&r, p)).map_err(|e| e.to_string())
-            }),
-        "campbell" => serde_json::from_value::<CampbellResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::campbell(&r, p)).map_err(|e| e.to_string())
-            }),
-        "stability" => serde_json::from_value::<CampbellResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::stability(&r, p)).map_err(|e| e.to_string())
-            }),
-        "critical_speeds" => serde_json::from_value::<CriticalSpeedsResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::campbell(&r.campbell, p))
-                    .map_err(|e| e.to_string())
-            }),
-        "stability_map" => serde_json::from_value::<crate::modal::StabilityMapResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::stability_map(&r, p)).map_err(|e| e.to_string())
-            }),
-        "unbalance_response" => serde_json::from_value::<UnbalanceResult>(value)
-            .map_err(bad)
-            .and_then(|r| {
-                render(dir, name, |p| crate::plot::unbalance(&r, p)).map_err(|e| e.to_string())
-            }),
+    out: &mut Staged,
+) -> Option<Result<(), String>> {
+    use super::replot::parse;
+    let drawn = match kind {
+        "modal" => parse::<ModalResult>(value).map(|r| out.render(|p| crate::plot::modal(&r, p))),
+        "campbell" => {
+            parse::<CampbellResult>(value).map(|r| out.render(|p| crate::plot::campbell(&r, p)))
+        }
+        "stability" => {
+            parse::<CampbellResult>(value).map(|r| out.render(|p| crate::plot::stability(&r, p)))
+        }
+        "critical_speeds" => parse::<CriticalSpeedsResult>(value)
+            .map(|r| out.render(|p| crate::plot::campbell(&r.campbell, p))),
+        "stability_map" => parse::<crate::modal::StabilityMapResult>(value)
+            .map(|r| out.render(|p| crate::plot::stability_map(&r, p))),
+        "unbalance_response" => {
+            parse::<UnbalanceResult>(value).map(|r| out.render(|p| crate::plot::unbalance(&r, p)))
+        }
         _ => return None,
     };
-    Some(out)
+    Some(drawn.and_then(|d| d.map_err(|e| e.to_string())))
 }

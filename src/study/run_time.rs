@@ -4,8 +4,9 @@
 //! numerics end as a status with the partial result written.
 
 use super::dynamics::{Dynamics, Model};
+use super::output::{OutputError, Staged};
 use super::resolve_time::{self as rt, Horizon, Section};
-use super::run::{io_err, render, write_atomic, write_json, OutputError, SummaryEvent};
+use super::run::SummaryEvent;
 use super::schema::AnalysisKind;
 use super::time_kinds::{TimeAnalysis, ViewKind};
 use crate::continuation::Palc;
@@ -21,7 +22,6 @@ use crate::time::{
 };
 use serde::{Deserialize, Serialize};
 use std::io::Write;
-use std::path::Path;
 
 /// Results kept for later analyses of the same study (overlays).
 pub(super) type Earlier = Vec<(String, ResponseCurve)>;
@@ -40,16 +40,16 @@ pub(super) fn run(
     model: &Model,
     name: &str,
     kind: &AnalysisKind,
-    dir: &Path,
+    out: &mut Staged,
     earlier: &mut Earlier,
     progress: &mut dyn Observer,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     match kind {
-        AnalysisKind::BifurcationDiagram(t) => diagram(model, name, t, dir, earlier, progress),
-        AnalysisKind::View(v, t) => view(model, name, *v, t, dir),
-        AnalysisKind::Lyapunov(t) => lyapunov(model, name, t, dir),
-        AnalysisKind::Shooting(t) => shooting(model, name, t, dir, earlier, progress),
-        AnalysisKind::Cascade(t) => cascade(model, name, t, dir),
+        AnalysisKind::BifurcationDiagram(t) => diagram(model, t, out, earlier, progress),
+        AnalysisKind::View(v, t) => view(model, *v, t, out),
+        AnalysisKind::Lyapunov(t) => lyapunov(model, t, out),
+        AnalysisKind::Shooting(t) => shooting(model, name, t, out, earlier, progress),
+        AnalysisKind::Cascade(t) => cascade(model, t, out),
         _ => unreachable!("harmonic-balance kinds run in run.rs"),
     }
 }
@@ -126,9 +126,8 @@ fn status_text(s: &Status) -> &'static str {
 
 fn diagram(
     model: &Model,
-    name: &str,
     t: &TimeAnalysis<super::time_kinds::DiagramSpec>,
-    dir: &Path,
+    out: &mut Staged,
     earlier: &Earlier,
     progress: &mut dyn Observer,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
@@ -160,16 +159,16 @@ fn diagram(
         threads: spec.threads,
     };
     // Rows are streamed as values finish, in the diagram's fixed order.
-    let csv_path = dir.join(format!("{name}.csv"));
-    let file = std::fs::File::create(&csv_path).map_err(io_err(&csv_path))?;
-    let mut out = std::io::BufWriter::new(file);
+    let csv_path = out.path("csv");
+    let file = out.create("csv")?;
+    let mut csv = std::io::BufWriter::new(file);
     let mut header = format!("direction,index,{},point", spec.parameter);
     for n in &names {
         header.push(',');
         header.push_str(n);
     }
     header.push_str(",status\n");
-    let mut error = out.write_all(header.as_bytes()).err();
+    let mut error = csv.write_all(header.as_bytes()).err();
     let dim = names.len();
     let mut sink = |v: &crate::explore::DiagramValue, done: usize, total: usize| {
         let mut rows = String::new();
@@ -196,9 +195,9 @@ fn diagram(
             ));
         }
         if error.is_none() {
-            error = out
+            error = csv
                 .write_all(rows.as_bytes())
-                .and_then(|_| out.flush())
+                .and_then(|_| csv.flush())
                 .err();
         }
         progress.progress(done as f64 / total as f64);
@@ -225,8 +224,8 @@ fn diagram(
         .as_ref()
         .and_then(|o| earlier.iter().find(|(n, _)| n == o))
         .map(|(n, c)| overlay(n, c, component, &sampler.sys));
-    write_json(&dir.join(format!("{name}.json")), &diagram)?;
-    render(dir, name, |p| crate::plot::bifurcation_diagram(&diagram, p))?;
+    out.json(&diagram)?;
+    out.render(|p| crate::plot::bifurcation_diagram(&diagram, p))?;
     Ok((diagram.status.clone(), Vec::new()))
 }
 
@@ -340,10 +339,9 @@ fn worse(a: Status, b: Status) -> Status {
 
 fn view(
     model: &Model,
-    name: &str,
     v: ViewKind,
     t: &TimeAnalysis<super::time_kinds::ViewSpec>,
-    dir: &Path,
+    out: &mut Staged,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let (mut d, x0) = setup(model, t);
     let opts = t.time.integrator.clone().unwrap_or_default();
@@ -399,19 +397,19 @@ fn view(
         for (f, a) in s.frequency.iter().zip(&s.amplitude) {
             csv.push_str(&format!("{f:.12e},{a:.12e}\n"));
         }
-        write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
-        write_json(&dir.join(format!("{name}.json")), &s)?;
-        render(dir, name, |p| crate::plot::spectrum(&s, p))?;
+        out.write("csv", csv.as_bytes())?;
+        out.json(&s)?;
+        out.render(|p| crate::plot::spectrum(&s, p))?;
         return Ok((status, Vec::new()));
     }
-    write_trajectory_csv(&traj, &dir.join(format!("{name}.csv")))?;
-    write_json(&dir.join(format!("{name}.json")), &traj)?;
-    render(dir, name, |p| crate::plot::trajectory(&traj, p))?;
+    out.write("csv", trajectory_csv(&traj).as_bytes())?;
+    out.json(&traj)?;
+    out.render(|p| crate::plot::trajectory(&traj, p))?;
     Ok((status, Vec::new()))
 }
 
 /// CSV of a trajectory: `t,<components>,section` rows, section points flagged with 1.
-fn write_trajectory_csv(traj: &Trajectory, path: &Path) -> Result<(), OutputError> {
+fn trajectory_csv(traj: &Trajectory) -> String {
     let mut s = String::from("t");
     for n in &traj.names {
         s.push(',');
@@ -431,14 +429,13 @@ fn write_trajectory_csv(traj: &Trajectory, path: &Path) -> Result<(), OutputErro
     for (k, &t) in traj.section_time.iter().enumerate() {
         row(&mut s, t, &traj.section, k, 1);
     }
-    write_atomic(path, s.as_bytes())
+    s
 }
 
 fn lyapunov(
     model: &Model,
-    name: &str,
     t: &TimeAnalysis<super::time_kinds::LyapunovSpec>,
-    dir: &Path,
+    out: &mut Staged,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let (mut d, x0) = setup(model, t);
     let opts = t.time.integrator.clone().unwrap_or_default();
@@ -469,9 +466,9 @@ fn lyapunov(
     for (a, b) in est.time.iter().zip(&est.estimate) {
         csv.push_str(&format!("{a:.12e},{b:.12e}\n"));
     }
-    write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
-    write_json(&dir.join(format!("{name}.json")), &est)?;
-    render(dir, name, |p| crate::plot::lyapunov(&est, p))?;
+    out.write("csv", csv.as_bytes())?;
+    out.json(&est)?;
+    out.render(|p| crate::plot::lyapunov(&est, p))?;
     Ok((r.status, Vec::new()))
 }
 
@@ -527,7 +524,7 @@ fn shooting(
     model: &Model,
     name: &str,
     t: &TimeAnalysis<super::time_kinds::ShootingSpec>,
-    dir: &Path,
+    out: &mut Staged,
     earlier: &mut Earlier,
     progress: &mut dyn Observer,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
@@ -546,8 +543,8 @@ fn shooting(
     };
     d.set_param(&param, s.range[0]);
     let omega = d.param(&ParamId::omega());
-    let csv_path = dir.join(format!("{name}.csv"));
-    let file = std::fs::File::create(&csv_path).map_err(io_err(&csv_path))?;
+    let csv_path = out.path("csv");
+    let file = out.create("csv")?;
     let mut stream = ShootingStream {
         out: std::io::BufWriter::new(file),
         error: None,
@@ -629,7 +626,7 @@ fn shooting(
         }
     }
     let error = stream.error.take();
-    super::run::finish_curve(name, dir, (&csv_path, error), curve, earlier)
+    super::run::finish_curve(name, out, (&csv_path, error), curve, earlier)
 }
 
 /// The result of `period_doubling_cascade`.
@@ -649,9 +646,8 @@ pub struct CascadeResult {
 
 fn cascade(
     model: &Model,
-    name: &str,
     t: &TimeAnalysis<super::time_kinds::CascadeSpec>,
-    dir: &Path,
+    out: &mut Staged,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let (d, x0) = setup(model, t);
     let s = &t.spec;
@@ -742,7 +738,7 @@ fn cascade(
             ratio.map(|r| format!("{r:.12e}")).unwrap_or_default()
         ));
     }
-    write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
+    out.write("csv", csv.as_bytes())?;
     let events = c
         .doublings
         .iter()
@@ -761,9 +757,7 @@ fn cascade(
         cascade: c,
         diagram,
     };
-    write_json(&dir.join(format!("{name}.json")), &result)?;
-    render(dir, name, |p| {
-        crate::plot::bifurcation_diagram(&result.diagram, p)
-    })?;
+    out.json(&result)?;
+    out.render(|p| crate::plot::bifurcation_diagram(&result.diagram, p))?;
     Ok((status, events))
 }

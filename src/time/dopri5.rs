@@ -241,12 +241,16 @@ impl Dopri5 {
     }
 
     /// One accepted step (retrying rejected ones). Ends with `Err(status)` on a step below
-    /// the floor, a non-finite state, or the step budget used up.
+    /// the floor, a non-finite state, the step budget used up, or a requested stop
+    /// ([`crate::system::interrupt`]).
     pub fn step(&mut self, sys: &mut impl FirstOrderSystem) -> Result<(), Status> {
         if !self.ready {
             return Err(Status::start_failed(f64::NAN));
         }
         let n = self.n;
+        if crate::system::interrupt::requested() {
+            return Err(Status::Interrupted { at: self.t });
+        }
         loop {
             if self.attempts >= self.opts.max_steps {
                 return Err(Status::MaxSteps {

@@ -218,6 +218,9 @@ impl Newmark {
         if !(h.is_finite() && h > 0.0) {
             return Err(Status::StepSizeTooSmall { at: self.t });
         }
+        if crate::system::interrupt::requested() {
+            return Err(Status::Interrupted { at: self.t });
+        }
         let n = self.n;
         let al = self.opts.alpha;
         let beta = (1.0 - al) * (1.0 - al) / 4.0;

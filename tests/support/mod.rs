@@ -4,7 +4,9 @@ use std::process::Command;
 
 /// Runs `whirl run` and `whirl check` on each bad study `(text, position, phrase)`: both exit
 /// 2, the message starts with `file:position:` (`position` is `line` or `line:col`) and
-/// contains `phrase`, and no output folder is created.
+/// contains `phrase`, and no output folder is created. (Not every test crate that includes
+/// this module checks bad studies.)
+#[allow(dead_code)]
 pub fn assert_rejected<P: std::fmt::Display>(cases: &[(String, P, &str)]) {
     let whirl = || Command::new(env!("CARGO_BIN_EXE_whirl"));
     for (i, (text, position, expect)) in cases.iter().enumerate() {
