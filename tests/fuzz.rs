@@ -16,6 +16,22 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const SEED: u64 = 0x5eed_2026_1217;
+
+/// The seed, or `WHIRL_FUZZ_SEED` (a number) for an exploratory run.
+fn seed() -> u64 {
+    std::env::var("WHIRL_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(SEED)
+}
+
+/// How many times the case counts below, `WHIRL_FUZZ_SCALE` for a longer exploratory run.
+fn scale() -> usize {
+    std::env::var("WHIRL_FUZZ_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+}
 /// Mutations of each bundled study and ROSS file checked with `whirl check`.
 const CHECKS_PER_STUDY: usize = 40;
 /// Mutations of each fast study that `whirl check` accepted and that are also run.
@@ -195,10 +211,12 @@ fn mutate_toml(text: &str, rng: &mut Rng) -> String {
             text[..cut].to_string()
         }
         // Two mutations.
-        _ => {
+        8 => {
             let once = mutate_toml(text, rng);
             mutate_toml(&once, rng)
         }
+        // A case that does not apply to this text (no numbers, no strings).
+        _ => text.to_string(),
     }
 }
 
@@ -412,13 +430,13 @@ fn judge(
 
 #[test]
 fn mutated_studies_and_ross_files() {
-    let mut rng = Rng(SEED);
+    let mut rng = Rng(seed());
     let tmp = tempfile::tempdir().unwrap();
     let mut cases = 0;
     let mut runs = 0;
     for (name, text) in bundled_studies() {
         let mut ran = 0;
-        for k in 0..CHECKS_PER_STUDY {
+        for k in 0..CHECKS_PER_STUDY * scale() {
             let dir = tmp.path().join(format!("{name}_{k}"));
             std::fs::create_dir(&dir).unwrap();
             let file = dir.join("study.toml");
@@ -428,7 +446,7 @@ fn mutated_studies_and_ross_files() {
             let accepted = r.0 == Some(0);
             judge(&format!("check {name} #{k}"), &mutated, &[&file], None, r);
             cases += 1;
-            if accepted && FAST.contains(&name.as_str()) && ran < RUNS_PER_STUDY {
+            if accepted && FAST.contains(&name.as_str()) && ran < RUNS_PER_STUDY * scale() {
                 ran += 1;
                 let out = dir.join("o");
                 let r = whirl(&[
@@ -460,7 +478,7 @@ fn mutated_studies_and_ross_files() {
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
         let name = f.file_stem().unwrap().to_string_lossy().into_owned();
-        for k in 0..CHECKS_PER_STUDY {
+        for k in 0..CHECKS_PER_STUDY * scale() {
             let dir = tmp.path().join(format!("ross_{name}_{k}"));
             std::fs::create_dir(&dir).unwrap();
             let rotor = dir.join("rotor.toml");
@@ -483,7 +501,10 @@ fn mutated_studies_and_ross_files() {
             cases += 1;
         }
     }
-    eprintln!("fuzz: {cases} study/ROSS cases checked, {runs} run (seed {SEED:#x})");
+    eprintln!(
+        "fuzz: {cases} study/ROSS cases checked, {runs} run (seed {:#x})",
+        seed()
+    );
     assert!(runs > 0 && cases > 0);
 }
 
@@ -604,15 +625,15 @@ fn mutated_results() {
     }
     results.sort();
     let mut kinds = std::collections::BTreeSet::new();
-    let mut rng = Rng(SEED ^ 0x7e57);
+    let mut rng = Rng(seed() ^ 0x7e57);
     let mut cases = 0;
-    for r in &results {
+    for (n, r) in results.iter().enumerate() {
         let text = std::fs::read_to_string(r).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         kinds.insert(v["kind"].as_str().unwrap().to_string());
-        for k in 0..PLOTS_PER_RESULT {
+        for k in 0..PLOTS_PER_RESULT * scale() {
             let dir = tmp.path().join(format!(
-                "plot_{}_{k}",
+                "plot{n}_{}_{k}",
                 r.file_stem().unwrap().to_string_lossy()
             ));
             std::fs::create_dir(&dir).unwrap();
@@ -637,7 +658,7 @@ fn mutated_results() {
     eprintln!(
         "fuzz: {cases} result cases over {} kinds (seed {:#x})",
         kinds.len(),
-        SEED ^ 0x7e57
+        seed() ^ 0x7e57
     );
     // Every kind but the period-doubling cascade (its study takes seconds; its result's
     // round trip is checked by tests/cli.rs).
