@@ -38,6 +38,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod continuation;
+pub mod elements;
 pub mod explore;
 pub mod fe;
 pub mod harmonic;

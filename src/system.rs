@@ -119,24 +119,11 @@ pub trait SecondOrderSystem {
     fn param_names(&self) -> Vec<String>;
 
     /// Sum of the nonlinear element forces at displacement `q`, velocity `v` (global vectors).
+    /// Allocates its local buffers; solvers keep an [`ElementScratch`] and call
+    /// [`ElementScratch::add_forces`] instead.
     fn nonlinear_force_into(&self, q: &[f64], v: &[f64], f: &mut [f64]) {
         f.iter_mut().for_each(|x| *x = 0.0);
-        let mut ql = [0.0; 8];
-        let mut vl = [0.0; 8];
-        let mut fl = [0.0; 8];
-        for e in self.nonlinear() {
-            let d = e.dofs();
-            for (k, &i) in d.iter().enumerate() {
-                ql[k] = q[i];
-                vl[k] = v[i];
-                fl[k] = 0.0;
-            }
-            let m = d.len();
-            e.add_force(&ql[..m], &vl[..m], &mut fl[..m]);
-            for (k, &i) in d.iter().enumerate() {
-                f[i] += fl[k];
-            }
-        }
+        ElementScratch::for_elements(self.nonlinear()).add_forces(self.nonlinear(), q, v, f);
     }
 
     /// External force at time t [s] for excitation frequency ω [rad/s].
@@ -146,6 +133,100 @@ pub trait SecondOrderSystem {
             let (sn, cs) = ((h.harmonic as f64) * omega * t).sin_cos();
             for i in 0..f.len() {
                 f[i] += h.cos[i] * cs + h.sin[i] * sn;
+            }
+        }
+    }
+}
+
+/// Local buffers for evaluating elements that act on any number of DOFs: the gathered q, q̇,
+/// the local force and the row-major local Jacobians, sized once for the largest element so
+/// that evaluations in inner loops never allocate.
+#[derive(Clone, Debug, Default)]
+pub struct ElementScratch {
+    /// Local displacements [m].
+    pub q: Vec<f64>,
+    /// Local velocities [m/s].
+    pub v: Vec<f64>,
+    /// Local forces [N].
+    pub f: Vec<f64>,
+    /// ∂f/∂q, row-major m × m.
+    pub kq: Vec<f64>,
+    /// ∂f/∂q̇, row-major m × m.
+    pub cq: Vec<f64>,
+}
+
+impl ElementScratch {
+    /// Buffers for the largest of `elements`.
+    pub fn for_elements(elements: &[Box<dyn LocalNonlinearity>]) -> Self {
+        let m = elements.iter().map(|e| e.dofs().len()).max().unwrap_or(0);
+        ElementScratch {
+            q: vec![0.0; m],
+            v: vec![0.0; m],
+            f: vec![0.0; m],
+            kq: vec![0.0; m * m],
+            cq: vec![0.0; m * m],
+        }
+    }
+
+    /// Gathers the element's local q, q̇ from `q`, `v` through `map` (global indices, or any
+    /// indexing the caller uses) and zeroes its local force and Jacobians; returns m.
+    pub fn gather(
+        &mut self,
+        map: &[usize],
+        q: impl Fn(usize) -> f64,
+        v: impl Fn(usize) -> f64,
+    ) -> usize {
+        let m = map.len();
+        for (a, &i) in map.iter().enumerate() {
+            self.q[a] = q(i);
+            self.v[a] = v(i);
+        }
+        self.f[..m].iter_mut().for_each(|x| *x = 0.0);
+        self.kq[..m * m].iter_mut().for_each(|x| *x = 0.0);
+        self.cq[..m * m].iter_mut().for_each(|x| *x = 0.0);
+        m
+    }
+
+    /// Adds every element's force at global `q`, `v` into `f`.
+    pub fn add_forces(
+        &mut self,
+        elements: &[Box<dyn LocalNonlinearity>],
+        q: &[f64],
+        v: &[f64],
+        f: &mut [f64],
+    ) {
+        for e in elements {
+            let d = e.dofs();
+            let m = self.gather(d, |i| q[i], |i| v[i]);
+            e.add_force(&self.q[..m], &self.v[..m], &mut self.f[..m]);
+            for (a, &i) in d.iter().enumerate() {
+                f[i] += self.f[a];
+            }
+        }
+    }
+
+    /// Adds every element's ∂f/∂q into `kt` and ∂f/∂q̇ into `ct` at global `q`, `v`;
+    /// `add(i, j, k, c)` receives each entry.
+    pub fn add_jacobians(
+        &mut self,
+        elements: &[Box<dyn LocalNonlinearity>],
+        q: &[f64],
+        v: &[f64],
+        mut add: impl FnMut(usize, usize, f64, f64),
+    ) {
+        for e in elements {
+            let d = e.dofs();
+            let m = self.gather(d, |i| q[i], |i| v[i]);
+            e.add_jacobian(
+                &self.q[..m],
+                &self.v[..m],
+                &mut self.kq[..m * m],
+                &mut self.cq[..m * m],
+            );
+            for a in 0..m {
+                for b in 0..m {
+                    add(d[a], d[b], self.kq[a * m + b], self.cq[a * m + b]);
+                }
             }
         }
     }

@@ -334,7 +334,10 @@ fn whirl(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, bool) {
         if t0.elapsed() > 2 * LIMIT {
             child.kill().ok();
             let _ = child.wait();
-            panic!("whirl {args:?} hung: still running {LIMIT:?} after SIGINT");
+            let input = std::fs::read_to_string(args[1]).unwrap_or_default();
+            panic!(
+                "whirl {args:?} hung: still running {LIMIT:?} after SIGINT\n--- input ---\n{input}"
+            );
         }
         std::thread::sleep(Duration::from_millis(5));
     };

@@ -14,7 +14,7 @@
 //! elements are transformed. The Jacobian of f̂ is the exact derivative of the sampled scheme:
 //! Σ_j P_r(t_j) [∂f/∂q(t_j) φ_c(t_j) + ∂f/∂q̇(t_j) φ̇_c(t_j)] for trial functions φ.
 
-use crate::system::{LocalNonlinearity, ParamId, Residual, SecondOrderSystem};
+use crate::system::{ElementScratch, LocalNonlinearity, ParamId, Residual, SecondOrderSystem};
 use faer::{Mat, MatMut};
 use realfft::num_complex::Complex;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
@@ -117,6 +117,7 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     /// of each local (a, b).
     pairs: Vec<(usize, usize)>,
     elem_pairs: Vec<Vec<usize>>,
+    elements: ElementScratch,
     velocity: bool,
     // Trial functions φ_c(t_j), their time derivatives divided by w, projections P_r(t_j).
     basis: Mat<f64>,
@@ -211,6 +212,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             gv_t: vec![0.0; pairs.len() * nt],
             pairs,
             elem_pairs,
+            elements: ElementScratch::for_elements(system.nonlinear()),
             velocity,
             basis,
             basis_dot,
@@ -418,32 +420,27 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             self.gq_t.iter_mut().for_each(|v| *v = 0.0);
             self.gv_t.iter_mut().for_each(|v| *v = 0.0);
         }
-        let mut ql = [0.0; 8];
-        let mut vl = [0.0; 8];
-        let mut fl = [0.0; 8];
-        let mut kq = [0.0; 64];
-        let mut cq = [0.0; 64];
         let elements: &[Box<dyn LocalNonlinearity>] = self.system.nonlinear();
+        let sc = &mut self.elements;
         for (e, el) in elements.iter().enumerate() {
             let map = &self.elem_map[e];
-            let m = map.len();
             for j in 0..nt {
+                let (q_t, v_t) = (&self.q_t, &self.v_t);
+                let m = sc.gather(map, |l| q_t[l * nt + j], |l| v_t[l * nt + j]);
+                el.add_force(&sc.q[..m], &sc.v[..m], &mut sc.f[..m]);
                 for (a, &l) in map.iter().enumerate() {
-                    ql[a] = self.q_t[l * nt + j];
-                    vl[a] = self.v_t[l * nt + j];
-                    fl[a] = 0.0;
-                }
-                el.add_force(&ql[..m], &vl[..m], &mut fl[..m]);
-                for (a, &l) in map.iter().enumerate() {
-                    self.f_t[l * nt + j] += fl[a];
+                    self.f_t[l * nt + j] += sc.f[a];
                 }
                 if jac {
-                    kq[..m * m].iter_mut().for_each(|v| *v = 0.0);
-                    cq[..m * m].iter_mut().for_each(|v| *v = 0.0);
-                    el.add_jacobian(&ql[..m], &vl[..m], &mut kq[..m * m], &mut cq[..m * m]);
+                    el.add_jacobian(
+                        &sc.q[..m],
+                        &sc.v[..m],
+                        &mut sc.kq[..m * m],
+                        &mut sc.cq[..m * m],
+                    );
                     for (ab, &pi) in self.elem_pairs[e].iter().enumerate() {
-                        self.gq_t[pi * nt + j] += kq[ab];
-                        self.gv_t[pi * nt + j] += cq[ab];
+                        self.gq_t[pi * nt + j] += sc.kq[ab];
+                        self.gv_t[pi * nt + j] += sc.cq[ab];
                     }
                 }
             }

@@ -14,7 +14,7 @@
 
 use super::IntegratorStats;
 use crate::linalg::{norm_inf, Lu};
-use crate::system::{SecondOrderSystem, Status};
+use crate::system::{ElementScratch, SecondOrderSystem, Status};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
@@ -86,6 +86,7 @@ pub struct Newmark {
     r: Vec<f64>,
     f: Vec<f64>,
     tmp: Vec<f64>,
+    scratch: ElementScratch,
     kt: Mat<f64>,
     ct: Mat<f64>,
     lu: Lu,
@@ -112,6 +113,7 @@ impl Newmark {
             r: v(),
             f: v(),
             tmp: v(),
+            scratch: ElementScratch::default(),
             kt: Mat::zeros(ndof, ndof),
             ct: Mat::zeros(ndof, ndof),
             lu: Lu::new(ndof),
@@ -123,6 +125,7 @@ impl Newmark {
     /// Internal force C v + K q + f_nl(q, v) into `out`.
     fn internal<S: SecondOrderSystem>(
         sys: &S,
+        scratch: &mut ElementScratch,
         q: &[f64],
         v: &[f64],
         tmp: &mut [f64],
@@ -130,7 +133,8 @@ impl Newmark {
     ) {
         let n = q.len();
         let (k, c) = (sys.stiffness(), sys.damping());
-        sys.nonlinear_force_into(q, v, tmp);
+        tmp.iter_mut().for_each(|x| *x = 0.0);
+        scratch.add_forces(sys.nonlinear(), q, v, tmp);
         for i in 0..n {
             let mut s = tmp[i];
             for j in 0..n {
@@ -155,9 +159,17 @@ impl Newmark {
         assert_eq!(v0.len(), self.n, "Newmark::init: v0 of the wrong length");
         self.omega = omega;
         self.t = t0;
+        self.scratch = ElementScratch::for_elements(sys.nonlinear());
         self.q.copy_from_slice(q0);
         self.v.copy_from_slice(v0);
-        Self::internal(sys, &self.q, &self.v, &mut self.tmp, &mut self.g0);
+        Self::internal(
+            sys,
+            &mut self.scratch,
+            &self.q,
+            &self.v,
+            &mut self.tmp,
+            &mut self.g0,
+        );
         sys.external_force_into(t0, omega, &mut self.f);
         for i in 0..self.n {
             self.a[i] = self.f[i] - self.g0[i];
@@ -229,7 +241,6 @@ impl Newmark {
         sys.external_force_into(t_alpha, self.omega, &mut self.f);
         // Predictor: a₁ = a₀.
         self.a1.copy_from_slice(&self.a);
-        let velocity = sys.nonlinear().iter().any(|e| e.depends_on_velocity());
         let mut last = f64::INFINITY;
         for it in 0..self.opts.max_iterations {
             for i in 0..n {
@@ -238,7 +249,14 @@ impl Newmark {
                     + h * h * ((0.5 - beta) * self.a[i] + beta * self.a1[i]);
                 self.v1[i] = self.v[i] + h * ((1.0 - gamma) * self.a[i] + gamma * self.a1[i]);
             }
-            Self::internal(sys, &self.q1, &self.v1, &mut self.tmp, &mut self.r);
+            Self::internal(
+                sys,
+                &mut self.scratch,
+                &self.q1,
+                &self.v1,
+                &mut self.tmp,
+                &mut self.r,
+            );
             self.stats.rhs_evaluations += 1;
             let m = sys.mass();
             for i in 0..n {
@@ -253,11 +271,11 @@ impl Newmark {
             self.ct.copy_from(sys.damping());
             add_element_jacobians(
                 sys,
+                &mut self.scratch,
                 &self.q1,
                 &self.v1,
                 &mut self.kt,
                 &mut self.ct,
-                velocity,
             );
             {
                 let mut s = self.lu.storage_mut();
@@ -296,7 +314,14 @@ impl Newmark {
                 std::mem::swap(&mut self.v, &mut self.v1);
                 std::mem::swap(&mut self.a, &mut self.a1);
                 self.t += h;
-                Self::internal(sys, &self.q, &self.v, &mut self.tmp, &mut self.g0);
+                Self::internal(
+                    sys,
+                    &mut self.scratch,
+                    &self.q,
+                    &self.v,
+                    &mut self.tmp,
+                    &mut self.g0,
+                );
                 self.stats.accepted_steps += 1;
                 if self.q.iter().chain(&self.v).any(|x| !x.is_finite()) {
                     return Err(Status::NonFinite { at: self.t });
@@ -337,29 +362,14 @@ impl Newmark {
 /// Adds the nonlinear elements' ∂f/∂q into `kt` and ∂f/∂q̇ into `ct`.
 fn add_element_jacobians<S: SecondOrderSystem>(
     sys: &S,
+    scratch: &mut ElementScratch,
     q: &[f64],
     v: &[f64],
     kt: &mut Mat<f64>,
     ct: &mut Mat<f64>,
-    _velocity: bool,
 ) {
-    let (mut ql, mut vl) = ([0.0; 8], [0.0; 8]);
-    let (mut kq, mut cq) = ([0.0; 64], [0.0; 64]);
-    for e in sys.nonlinear() {
-        let d = e.dofs();
-        let m = d.len().min(8);
-        for (a, &i) in d.iter().take(m).enumerate() {
-            ql[a] = q[i];
-            vl[a] = v[i];
-        }
-        kq[..m * m].iter_mut().for_each(|z| *z = 0.0);
-        cq[..m * m].iter_mut().for_each(|z| *z = 0.0);
-        e.add_jacobian(&ql[..m], &vl[..m], &mut kq[..m * m], &mut cq[..m * m]);
-        for a in 0..m {
-            for b in 0..m {
-                kt[(d[a], d[b])] += kq[a * m + b];
-                ct[(d[a], d[b])] += cq[a * m + b];
-            }
-        }
-    }
+    scratch.add_jacobians(sys.nonlinear(), q, v, |i, j, k, c| {
+        kt[(i, j)] += k;
+        ct[(i, j)] += c;
+    });
 }

@@ -5,7 +5,7 @@
 //! with the analytic Jacobian ∂f/∂x = [[0, I], [−M⁻¹(K + ∂f_nl/∂q), −M⁻¹(C + ∂f_nl/∂q̇)]].
 
 use crate::linalg::Lu;
-use crate::system::{FirstOrderSystem, ParamId, SecondOrderSystem};
+use crate::system::{ElementScratch, FirstOrderSystem, ParamId, SecondOrderSystem};
 use faer::MatMut;
 
 /// The state-space form of a mechanical system at excitation frequency ω [rad/s]. M⁻¹ is
@@ -27,6 +27,7 @@ pub struct StateSpace<S: SecondOrderSystem> {
     kt: Vec<f64>,
     ct: Vec<f64>,
     col: Vec<f64>,
+    scratch: ElementScratch,
 }
 
 /// Copies `m` into `v` row-major (reusing its storage).
@@ -73,6 +74,7 @@ impl<S: SecondOrderSystem> StateSpace<S> {
             kt: vec![0.0; n * n],
             ct: vec![0.0; n * n],
             col: vec![0.0; n],
+            scratch: ElementScratch::for_elements(sys.nonlinear()),
             sys,
         };
         s.refresh()?;
@@ -134,7 +136,9 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         let (q, v) = x.split_at(n);
         self.sys.external_force_into(t, self.omega, &mut self.f);
         if !self.sys.nonlinear().is_empty() {
-            self.sys.nonlinear_force_into(q, v, &mut self.fnl);
+            self.fnl.iter_mut().for_each(|x| *x = 0.0);
+            self.scratch
+                .add_forces(self.sys.nonlinear(), q, v, &mut self.fnl);
             for i in 0..n {
                 self.f[i] -= self.fnl[i];
             }
@@ -160,25 +164,12 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         let (q, v) = x.split_at(n);
         self.kt.copy_from_slice(&self.k);
         self.ct.copy_from_slice(&self.c);
-        let (mut ql, mut vl) = ([0.0; 8], [0.0; 8]);
-        let (mut kq, mut cq) = ([0.0; 64], [0.0; 64]);
-        for e in self.sys.nonlinear() {
-            let d = e.dofs();
-            let m = d.len().min(8);
-            for (a, &i) in d.iter().take(m).enumerate() {
-                ql[a] = q[i];
-                vl[a] = v[i];
-            }
-            kq[..m * m].iter_mut().for_each(|z| *z = 0.0);
-            cq[..m * m].iter_mut().for_each(|z| *z = 0.0);
-            e.add_jacobian(&ql[..m], &vl[..m], &mut kq[..m * m], &mut cq[..m * m]);
-            for a in 0..m {
-                for b in 0..m {
-                    self.kt[d[a] * n + d[b]] += kq[a * m + b];
-                    self.ct[d[a] * n + d[b]] += cq[a * m + b];
-                }
-            }
-        }
+        let (kt, ct) = (&mut self.kt, &mut self.ct);
+        self.scratch
+            .add_jacobians(self.sys.nonlinear(), q, v, |i, j, k, c| {
+                kt[i * n + j] += k;
+                ct[i * n + j] += c;
+            });
         for i in 0..2 * n {
             for j in 0..2 * n {
                 jac[(i, j)] = 0.0;
