@@ -15,12 +15,14 @@
 //! only the stiffness is asymmetric. Time-invariant, so stability is an eigenvalue problem:
 //! the undamped shaft is unstable between the two critical speeds of each mode pair.
 
+use super::assembly::{Sink, Triplets};
 use super::bearing::Bearing;
 use super::disk::Disk;
 use super::rotor::{Rotor, RotorError};
 use super::shaft::{Mat8, ShaftElement, XZ, YZ};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
+use std::sync::OnceLock;
 
 /// DOFs per node: the asymmetric shaft is lateral only (`[x, y, θx, θy]`; its base rotor is
 /// assembled with `DofSet::Lateral`).
@@ -52,13 +54,31 @@ impl AsymmetricShaftElement {
 }
 
 /// A rotor with asymmetric shaft elements, in the rotating frame.
+///
+/// Like [`Rotor`], it keeps its shaft matrices as triplets (O(nnz) memory) and makes dense
+/// copies only when [`AsymmetricRotor::matrices`] is first called: a study resolves this form
+/// for every rotor (`stability_map` may be among its analyses), so building it must not cost
+/// n² memory on a rotor that never uses it.
 #[derive(Clone, Debug)]
 pub struct AsymmetricRotor {
     /// The axisymmetric part (inertia, gyroscopic, bearings), assembled as usual.
     pub base: Rotor,
-    shaft_stiffness: Mat<f64>,
-    geometric_unit: Mat<f64>,
-    internal: Mat<f64>,
+    shaft: ShaftParts<Triplets>,
+    /// Dense copies of `shaft`, made on the first call of [`AsymmetricRotor::matrices`].
+    dense: OnceLock<ShaftParts<Mat<f64>>>,
+}
+
+/// The rotating-frame shaft matrices in one storage.
+#[derive(Clone, Debug)]
+struct ShaftParts<S> {
+    /// Asymmetric bending stiffness K_s.
+    stiffness: S,
+    /// Geometric stiffness per unit axial force K_g.
+    geometric_unit: S,
+    /// Internal damping η K_s.
+    internal: S,
+    /// The isotropic bending stiffness the base rotor carries (replaced by K_s).
+    base_stiffness: S,
 }
 
 /// Why an asymmetric rotor cannot be built.
@@ -103,9 +123,9 @@ impl AsymmetricRotor {
             .collect();
         let base = Rotor::new(base_elements, disks, bearings)?;
         let n = base.ndof();
-        let mut ks = Mat::zeros(n, n);
-        let mut kg = Mat::zeros(n, n);
-        let mut ci = Mat::zeros(n, n);
+        let mut ks = Triplets::new(n);
+        let mut kg = Triplets::new(n);
+        let mut ci = Triplets::new(n);
         for (e, el) in elements.iter().enumerate() {
             let k = el.stiffness();
             let unit = ShaftElement {
@@ -116,18 +136,48 @@ impl AsymmetricRotor {
             let o = DOFS_PER_NODE * e;
             for i in 0..8 {
                 for j in 0..8 {
-                    ks[(o + i, o + j)] += k[(i, j)];
-                    kg[(o + i, o + j)] += g[(i, j)];
-                    ci[(o + i, o + j)] += el.shaft.internal_damping * k[(i, j)];
+                    ks.add(o + i, o + j, k[(i, j)]);
+                    kg.add(o + i, o + j, g[(i, j)]);
+                    ci.add(o + i, o + j, el.shaft.internal_damping * k[(i, j)]);
+                }
+            }
+        }
+        let mut k_iso = Triplets::new(n);
+        for (e, el) in base.elements() {
+            let s = el.stiffness();
+            let o = DOFS_PER_NODE * e;
+            for i in 0..8 {
+                for j in 0..8 {
+                    k_iso.add(o + i, o + j, s[(i, j)]);
                 }
             }
         }
         Ok(AsymmetricRotor {
             base,
-            shaft_stiffness: ks,
-            geometric_unit: kg,
-            internal: ci,
+            shaft: ShaftParts {
+                stiffness: ks,
+                geometric_unit: kg,
+                internal: ci,
+                base_stiffness: k_iso,
+            },
+            dense: OnceLock::new(),
         })
+    }
+
+    /// The dense shaft matrices, made on first use.
+    fn dense(&self) -> &ShaftParts<Mat<f64>> {
+        self.dense.get_or_init(|| ShaftParts {
+            stiffness: self.shaft.stiffness.to_dense(),
+            geometric_unit: self.shaft.geometric_unit.to_dense(),
+            internal: self.shaft.internal.to_dense(),
+            base_stiffness: self.shaft.base_stiffness.to_dense(),
+        })
+    }
+
+    /// Whether the dense shaft matrices have been made (only [`AsymmetricRotor::matrices`]
+    /// makes them).
+    pub fn has_dense_matrices(&self) -> bool {
+        self.dense.get().is_some() || self.base.has_dense_matrices()
     }
 
     /// The rotation generator J (x' = −y, y' = x, θx' = −θy, θy' = θx at every node) applied
@@ -159,34 +209,19 @@ impl AsymmetricRotor {
         let cbj = Self::times_j(&cb);
         // `kb` holds the bearings and the base rotor's isotropic bending stiffness; the latter is
         // replaced by the asymmetric one.
-        let k_shaft_iso = self.base_shaft_stiffness();
+        let shaft = self.dense();
+        let k_shaft_iso = &shaft.base_stiffness;
         let c = Mat::from_fn(n, n, |i, j| {
-            cb[(i, j)] + self.internal[(i, j)] + speed * (2.0 * mj[(i, j)] + g[(i, j)])
+            cb[(i, j)] + shaft.internal[(i, j)] + speed * (2.0 * mj[(i, j)] + g[(i, j)])
         });
         let k = Mat::from_fn(n, n, |i, j| {
             kb[(i, j)] - k_shaft_iso[(i, j)]
-                + self.shaft_stiffness[(i, j)]
-                + axial_force * self.geometric_unit[(i, j)]
+                + shaft.stiffness[(i, j)]
+                + axial_force * shaft.geometric_unit[(i, j)]
                 - speed * speed * m[(i, j)]
                 + speed * cbj[(i, j)]
                 + speed * speed * gj[(i, j)]
         });
         (c, k)
-    }
-
-    /// The isotropic bending stiffness the base rotor carries (removed in [`Self::matrices`]).
-    fn base_shaft_stiffness(&self) -> Mat<f64> {
-        let n = self.base.ndof();
-        let mut k = Mat::zeros(n, n);
-        for (e, el) in self.base.elements() {
-            let s = el.stiffness();
-            let o = DOFS_PER_NODE * e;
-            for i in 0..8 {
-                for j in 0..8 {
-                    k[(o + i, o + j)] += s[(i, j)];
-                }
-            }
-        }
-        k
     }
 }

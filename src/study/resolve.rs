@@ -54,7 +54,15 @@ pub fn resolve_in(
     let spec = super::schema::parse(&src)?;
     validate_name(&src, &spec.name, &path!["name"], "study name")?;
     let model = match &spec.model {
-        ModelSpec::Rotor(r) => Model::Rotor(super::rotor::build(&src, r)?),
+        ModelSpec::Rotor(r) => {
+            let rotating_frame = spec.analysis.iter().any(|a| {
+                matches!(
+                    &a.kind,
+                    AnalysisKind::Rotor(super::rotor_analyses::RotorAnalysis::StabilityMap(_))
+                )
+            });
+            Model::Rotor(super::rotor::build(&src, r, rotating_frame)?)
+        }
         ModelSpec::Ross(r) => Model::Rotor(super::rotor::RotorModel {
             rotor: super::ross::build(&src, r, dir)?,
             rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),

@@ -123,7 +123,7 @@ pub struct SectionSpec {
 }
 
 /// A resolved rotor: the assembled rotor, and its rotating-frame form for `stability_map`
-/// (built when every bearing is isotropic).
+/// (built when the study has one and every bearing is isotropic).
 #[derive(Clone, Debug)]
 pub struct RotorModel {
     /// The fixed-frame rotor (asymmetric sections enter with their circular envelope).
@@ -243,8 +243,13 @@ fn inner_below_outer(
     }
 }
 
-/// Validates a rotor spec and assembles the rotor.
-pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyError> {
+/// Validates a rotor spec and assembles the rotor; its rotating-frame form (a second assembly)
+/// only with `rotating_frame` (a study with a `stability_map` analysis).
+pub fn build(
+    src: &Source<'_>,
+    spec: &RotorSpec,
+    rotating_frame: bool,
+) -> Result<RotorModel, StudyError> {
     let dofs = dof_set(src, &spec.dofs, &path!["model", "dofs"])?;
     let m = &spec.material;
     positive(
@@ -500,8 +505,13 @@ pub fn build(src: &Source<'_>, spec: &RotorSpec) -> Result<RotorModel, StudyErro
         bearings.push(lateral);
         axial.extend(z);
     }
-    let rotating = crate::fe::AsymmetricRotor::new(rotating, disks.clone(), bearings.clone())
-        .map_err(|e| e.to_string());
+    // The rotating-frame form repeats the assembly: made only when `stability_map` reads it.
+    let rotating = if rotating_frame {
+        crate::fe::AsymmetricRotor::new(rotating, disks.clone(), bearings.clone())
+            .map_err(|e| e.to_string())
+    } else {
+        Err("the study has no `stability_map` analysis (rotating frame not built)".into())
+    };
     let rotor = Rotor::with_dofs(
         elements.into_iter().enumerate().collect(),
         disks,

@@ -1,0 +1,124 @@
+//! Hardening of the numerics (issue 14): inputs and runs that used to panic, take gigabytes or
+//! succeed with garbage. Each test names the failure it guards against.
+
+mod support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+
+/// Counts the bytes live on the calling thread and their peak, so that a test can measure
+/// what one library call allocates (other test threads do not disturb it; a thread-local
+/// `Cell` with a constant initialiser needs no allocation itself).
+struct Counting;
+
+thread_local! {
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn note(delta: isize) {
+    let _ = LIVE.try_with(|live| {
+        let now = live.get() + delta;
+        live.set(now);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(now)));
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note(layout.size() as isize);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note(layout.size() as isize);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        note(-(layout.size() as isize));
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note(new_size as isize - layout.size() as isize);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOC: Counting = Counting;
+
+/// The peak of bytes live on this thread while `f` runs, above what was live before.
+fn peak_bytes<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let base = LIVE.with(Cell::get);
+    PEAK.with(|p| p.set(base));
+    let out = f();
+    let peak = PEAK.with(Cell::get);
+    (out, (peak - base).max(0) as usize)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+/// A lateral steel shaft of `elements` elements, 20 m long, 50 mm, pinned at both ends.
+fn long_shaft(elements: usize, analysis: &str) -> String {
+    format!(
+        "name = \"long\"\n[model]\nkind = \"rotor\"\n\
+         material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
+         shaft = [ {{ length = 20.0, outer_diameter = 0.05, elements = {elements} }} ]\n\
+         bearings = [ {{ node = 0, kxx = 1e8, kyy = 1e8 }}, {{ node = {elements}, kxx = 1e8, kyy = 1e8 }} ]\n\
+         [[analysis]]\nname = \"a\"\n{analysis}"
+    )
+}
+
+/// Item 1. Resolving a rotor study used to build the rotating-frame form of every rotor
+/// (for a possible `stability_map`) with three dense n × n matrices: 1.5 GB to check
+/// studies/line_shaft.toml, 9.4 GB for 5000 elements, an aborted 51 GB allocation for
+/// 20 000. A rotor keeps triplets (O(nnz)); resolving one must not allocate as much as one
+/// dense matrix of its order. Here 1000 elements (4004 DOF, one dense matrix 128 MB): the whole
+/// resolve must stay below that.
+#[test]
+fn resolving_a_large_rotor_makes_no_dense_matrix() {
+    let n = 4 * 1001;
+    let dense = n * n * std::mem::size_of::<f64>();
+    for analysis in [
+        "kind = \"modal\"\nspeed = 0.0\n",
+        "kind = \"unbalance_response\"\nspeed = [10.0, 100.0]\nunbalance = [ { node = 3, magnitude = 1e-4 } ]\n",
+    ] {
+        let text = long_shaft(1000, analysis);
+        let (study, peak) = peak_bytes(|| whirl::study::resolve("long.toml", &text));
+        let study = study.unwrap_or_else(|e| panic!("{e}"));
+        let whirl::study::dynamics::Model::Rotor(r) = &study.model else {
+            panic!("a rotor")
+        };
+        assert!(!r.rotor.has_dense_matrices());
+        println!("resolve: peak {peak} B against one dense matrix {dense} B");
+        assert!(peak < dense / 4, "resolve allocated {peak} B (dense: {dense} B)");
+    }
+}
+
+/// Item 1, at the CLI: `whirl check` on a 20 000-element rotor (documented limit 100 000)
+/// used to abort on a 51 GB allocation. It must succeed (exit 0); it takes 0.3 s and 0.1 GB
+/// (triplets and their pattern).
+#[test]
+fn checking_a_20000_element_rotor_succeeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(
+        tmp.path(),
+        "big.toml",
+        &long_shaft(20_000, "kind = \"modal\"\nspeed = 0.0\n"),
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .arg("check")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
