@@ -122,3 +122,37 @@ fn checking_a_20000_element_rotor_succeeds() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Item 2. Shooting (and the period-doubling cascade, which shares its checks) continued in ω
+/// from a `range` that starts at ω ≤ 0 used to panic (`validated`: the model has no forcing
+/// period at ω = 0). ω must be > 0 on the whole range: refused at the offending element of
+/// `range` (line 10 of the beam study, 8 of the pendulum one), exit 2, nothing written.
+#[test]
+fn shooting_in_omega_from_zero_or_below_is_refused_at_the_range() {
+    let beam = |range: &str, kind: &str| {
+        format!(
+            "name = \"b\"\n[model]\nkind = \"thin_walled_beam\"\nforcing_amplitude = 0.7\nomega = 85.0\n\
+             [[analysis]]\nkind = \"{kind}\"\nname = \"s\"\nparameter = \"omega\"\nrange = {range}\n"
+        )
+    };
+    let pendulum = |range: &str| {
+        format!(
+            "name = \"p\"\n[model]\nkind = \"spatial_pendulum\"\nspin_speed = 6.0\nswing_damping = 0.27\n\
+             omega = 4.3\ntorque_amplitude = 0.65\n[[analysis]]\nkind = \"shooting\"\nname = \"s\"\n\
+             parameter = \"omega\"\nrange = {range}\n"
+        )
+    };
+    let cases: Vec<(String, &str, &str)> = vec![
+        (beam("[0.0, 95.0]", "shooting"), "10:10", "expected ω > 0"),
+        (beam("[-1.0, 95.0]", "shooting"), "10:10", "expected ω > 0"),
+        (beam("[95.0, 0.0]", "shooting"), "10:16", "expected ω > 0"),
+        (
+            beam("[0.0, 95.0]", "period_doubling_cascade"),
+            "10:10",
+            "expected ω > 0",
+        ),
+        (pendulum("[0.0, 5.0]"), "12:10", "expected ω > 0"),
+        (pendulum("[-4.0, 5.0]"), "12:10", "expected ω > 0"),
+    ];
+    support::assert_rejected(&cases);
+}

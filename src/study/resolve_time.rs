@@ -279,6 +279,24 @@ fn range(r: &[f64; 2]) -> Result<(), (Vec<Seg>, String)> {
     Ok(())
 }
 
+/// A range of the forcing frequency must stay above zero: every sample, section and shooting
+/// period is 2π/ω, which does not exist at ω ≤ 0 (a model at ω = 0 is not forced at all).
+fn omega_range(parameter: &str, r: &[f64; 2]) -> Result<(), (Vec<Seg>, String)> {
+    if parameter != "omega" {
+        return Ok(());
+    }
+    match r.iter().position(|w| *w <= 0.0) {
+        Some(k) => Err((
+            path!["range", k].to_vec(),
+            format!(
+                "expected ω > 0 [rad/s] (the forcing period is 2π/ω), found {}",
+                r[k]
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn samples(n: usize, key: &str, min: usize) -> Result<(), (Vec<Seg>, String)> {
     if (min..=MAX_SAMPLES).contains(&n) {
         Ok(())
@@ -301,6 +319,7 @@ fn branch<T>(
     let d = common(model, t)?;
     sweepable(&d, parameter)?;
     range(r)?;
+    omega_range(parameter, r)?;
     if d.forcing_period().is_none() {
         return Err((vec![Seg::from("parameter")], needs_forcing.to_string()));
     }
@@ -347,12 +366,7 @@ pub fn validate(
             let spec = &t.spec;
             sweepable(&d, &spec.parameter).map_err(at)?;
             range(&spec.range).map_err(at)?;
-            if spec.parameter == "omega" && spec.range.iter().any(|w| *w <= 0.0) {
-                return Err(at((
-                    vec![Seg::from("range")],
-                    "expected ω > 0 [rad/s]".into(),
-                )));
-            }
+            omega_range(&spec.parameter, &spec.range).map_err(at)?;
             DiagramOptions {
                 values: spec.values,
                 sweep: spec.sweep,
