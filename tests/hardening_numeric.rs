@@ -156,3 +156,30 @@ fn shooting_in_omega_from_zero_or_below_is_refused_at_the_range() {
     ];
     support::assert_rejected(&cases);
 }
+
+/// Item 3. `stability` and `campbell` of a 4-element shaft with strong viscous internal
+/// damping (η = 1e-2 s) used to panic with an index of usize::MAX in the mode tracking: η K
+/// overdamps the high FE modes into real eigenvalues, leaving fewer oscillatory modes than
+/// tracked slots at some speeds. Both must run (exit 0) and write every file.
+#[test]
+fn strongly_internally_damped_shaft_runs_stability_and_campbell() {
+    for kind in ["stability", "campbell"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let text = support::rotor_study(
+            "{ length = 0.5, outer_diameter = 0.02, elements = 4, internal_damping = 1e-2 }",
+            4,
+        )
+        .replace(
+            "kind = \"modal\"\nspeed = 0.0\n",
+            &format!("kind = \"{kind}\"\nspeed = [0.0, 600.0]\n"),
+        );
+        let file = write(tmp.path(), "damped.toml", &text);
+        let out_dir = tmp.path().join("out");
+        let (code, err) = support::run(&file, &out_dir);
+        assert_eq!(code, Some(0), "{kind}: {err}");
+        for ext in ["json", "csv", "svg", "png"] {
+            assert!(out_dir.join(format!("m.{ext}")).exists(), "{kind}: m.{ext}");
+        }
+        support::assert_replots(&out_dir.join("m.json"));
+    }
+}

@@ -114,17 +114,18 @@ impl CampbellResult {
     }
 }
 
+/// Tracking slots: `tracks[t][k]` is the mode slot t holds at `speeds[k]`, `None` where it
+/// holds none (fewer oscillatory modes there than slots: strong damping turns modes into
+/// overdamped, real eigenvalue pairs, which are not modes with a frequency).
+pub type Tracks = Vec<Vec<Option<Mode>>>;
+
 /// Follows `count` modes over `speeds`; `tracks[t][k]` is mode t at `speeds[k]`.
 ///
 /// Tracking starts at the highest speed, where gyroscopic splitting separates the forward
 /// and backward modes that are double at rest, and steps down; candidates at each speed are
 /// the `count + 4` lowest modes, matched greedily by decreasing MAC with the previous speed.
 /// Tracks are then numbered by damped frequency at the first speed.
-pub fn track(
-    rotor: &mut Rotor,
-    speeds: &[f64],
-    count: usize,
-) -> Result<Vec<Vec<Mode>>, (f64, ModalError)> {
+pub fn track(rotor: &mut Rotor, speeds: &[f64], count: usize) -> Result<Tracks, (f64, ModalError)> {
     let old = rotor.speed();
     let result = track_inner(rotor, speeds, count);
     rotor.set_speed(old);
@@ -135,7 +136,7 @@ fn track_inner(
     rotor: &mut Rotor,
     speeds: &[f64],
     count: usize,
-) -> Result<Vec<Vec<Mode>>, (f64, ModalError)> {
+) -> Result<Tracks, (f64, ModalError)> {
     use rayon::prelude::*;
     let candidates = ModalOptions { modes: count + 4 };
     // The modes at every speed are independent: solved in parallel, one contiguous chunk of
@@ -164,38 +165,57 @@ fn track_inner(
 /// Tracks `count` modes through the candidate modes of each speed (`per_speed[k]`, lowest
 /// first, in speed order): from the last speed down, matched by [`assign`], then numbered by
 /// damped frequency at the first speed (backward before forward on a tie).
-pub(crate) fn follow(per_speed: Vec<Vec<Mode>>, count: usize) -> Vec<Vec<Mode>> {
+///
+/// A speed need not have `count` candidates: where strong damping has made some modes
+/// overdamped (real eigenvalues, no frequency) there are fewer, and the slots left without a
+/// match are empty there; an empty slot takes the lowest candidate left over at a later step
+/// (a new mode number, see [`numbering`]).
+pub(crate) fn follow(per_speed: Vec<Vec<Mode>>, count: usize) -> Tracks {
     let mut all = per_speed.into_iter().rev();
     let mut first = all.next().unwrap_or_default();
     first.truncate(count);
-    let mut tracks: Vec<Vec<Mode>> = first.into_iter().map(|m| vec![m]).collect();
+    let mut tracks: Tracks = first.into_iter().map(|m| vec![Some(m)]).collect();
     for cand in all {
-        let prev: Vec<&Mode> = tracks
+        let prev: Vec<Option<&Mode>> = tracks
             .iter()
-            .map(|t| t.last().expect("non-empty"))
+            .map(|t| t.last().expect("non-empty").as_ref())
             .collect();
         let picks = assign(&prev, &cand);
         let mut cand: Vec<Option<Mode>> = cand.into_iter().map(Some).collect();
         for (t, p) in picks.into_iter().enumerate() {
-            let m = cand[p].take().expect("assigned once");
-            tracks[t].push(m);
+            tracks[t].push(p.and_then(|p| cand[p].take()));
         }
     }
     for t in &mut tracks {
         t.reverse();
     }
+    // Slots holding a mode at the first speed by its damped frequency there, then the others
+    // by the speed where their first mode appears.
+    let key = |t: &Vec<Option<Mode>>| {
+        let k = t.iter().position(Option::is_some).unwrap_or(t.len());
+        let m = t.get(k).and_then(Option::as_ref);
+        (
+            k,
+            m.map_or(f64::INFINITY, |m| m.damped_frequency),
+            m.is_some_and(|m| m.whirl != Whirl::Backward),
+        )
+    };
     tracks.sort_by(|a, b| {
-        let key = |m: &Mode| (m.damped_frequency, m.whirl != Whirl::Backward);
-        let (ka, kb) = (key(&a[0]), key(&b[0]));
-        ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.cmp(&kb.2))
     });
     tracks
 }
 
-/// Greedy assignment of candidates to previous modes by decreasing MAC (ties by frequency).
-pub(crate) fn assign(prev: &[&Mode], cand: &[Mode]) -> Vec<usize> {
+/// Greedy assignment of candidates to previous modes by decreasing MAC (ties by frequency):
+/// the candidate of each slot, `None` when none is left for it. Slots without a previous mode
+/// (`None`) then take the candidates left over, lowest first.
+pub(crate) fn assign(prev: &[Option<&Mode>], cand: &[Mode]) -> Vec<Option<usize>> {
     let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
     for (t, p) in prev.iter().enumerate() {
+        let Some(p) = p else { continue };
         for (c, m) in cand.iter().enumerate() {
             let closeness = 1e-6
                 / (1.0
@@ -205,12 +225,18 @@ pub(crate) fn assign(prev: &[&Mode], cand: &[Mode]) -> Vec<usize> {
         }
     }
     pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let mut out = vec![usize::MAX; prev.len()];
+    let mut out = vec![None; prev.len()];
     let mut used = vec![false; cand.len()];
     for (_, t, c) in pairs {
-        if out[t] == usize::MAX && !used[c] {
-            out[t] = c;
+        if out[t].is_none() && !used[c] {
+            out[t] = Some(c);
             used[c] = true;
+        }
+    }
+    let mut left = (0..cand.len()).filter(|&c| !used[c]);
+    for (t, p) in prev.iter().enumerate() {
+        if p.is_none() {
+            out[t] = left.next();
         }
     }
     out
@@ -231,7 +257,7 @@ pub fn campbell(rotor: &mut Rotor, speeds: &[f64], options: &CampbellOptions) ->
 pub(crate) fn diagram_into(
     result: &mut CampbellResult,
     rotor: &mut Rotor,
-    tracks: &[Vec<Mode>],
+    tracks: &[Vec<Option<Mode>>],
     orders: &[f64],
 ) {
     let speeds = &result.speeds;
@@ -249,7 +275,7 @@ pub(crate) fn diagram_into(
 /// nearer the crossing (the end the refinement followed the mode from).
 fn crossing_number(
     speeds: &[f64],
-    tracks: &[Vec<Mode>],
+    tracks: &[Vec<Option<Mode>>],
     numbers: &[Vec<usize>],
     c: &Crit,
 ) -> usize {
@@ -265,7 +291,12 @@ fn crossing_number(
     if numbers[t][k] == numbers[t][k + 1] {
         return numbers[t][k];
     }
-    let g = |k: usize| (tracks[t][k].damped_frequency - c.order * speeds[k]).abs();
+    // A crossing is only found between two speeds where the slot holds a mode.
+    let g = |k: usize| {
+        tracks[t][k].as_ref().map_or(f64::INFINITY, |m| {
+            (m.damped_frequency - c.order * speeds[k]).abs()
+        })
+    };
     if g(k) < g(k + 1) {
         numbers[t][k]
     } else {
@@ -275,16 +306,21 @@ fn crossing_number(
 
 /// Mode numbers and continuities of the tracks: `numbers[t][k]`, `continuity[t][k]` for slot
 /// t at speed k. Slot t starts as mode t; where its continuity drops below one half it starts
-/// a new number, counted on from the number of slots in order of speed (then slot).
-pub(crate) fn numbering(tracks: &[Vec<Mode>]) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
+/// a new number, counted on from the number of slots holding a mode at the first speed, in
+/// order of speed (then slot). A mode in a slot that was empty at the speed before has
+/// continuity 0 (a new number); where the slot is empty the entries mean nothing.
+pub(crate) fn numbering(tracks: &[Vec<Option<Mode>>]) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
     let len = tracks.first().map_or(0, |t| t.len());
     let mut numbers: Vec<Vec<usize>> = (0..tracks.len()).map(|t| vec![t; len]).collect();
     let mut continuity: Vec<Vec<f64>> = vec![vec![1.0; len]; tracks.len()];
-    let mut next = tracks.len();
+    let mut next = tracks.iter().filter(|t| t[0].is_some()).count();
     let mut current: Vec<usize> = (0..tracks.len()).collect();
     for k in 1..len {
         for (t, tr) in tracks.iter().enumerate() {
-            let c = mac(&tr[k - 1].shape, &tr[k].shape);
+            let Some(now) = &tr[k] else { continue };
+            let c = tr[k - 1]
+                .as_ref()
+                .map_or(0.0, |p| mac(&p.shape, &now.shape));
             continuity[t][k] = c;
             if c < 0.5 {
                 current[t] = next;
@@ -297,17 +333,14 @@ pub(crate) fn numbering(tracks: &[Vec<Mode>]) -> (Vec<Vec<usize>>, Vec<Vec<f64>>
 }
 
 /// The CSV rows of tracked modes, speed-major, numbered by [`numbering`].
-pub(crate) fn rows(speeds: &[f64], tracks: &[Vec<Mode>]) -> Vec<CampbellPoint> {
+pub(crate) fn rows(speeds: &[f64], tracks: &[Vec<Option<Mode>>]) -> Vec<CampbellPoint> {
     let (numbers, continuity) = numbering(tracks);
     let mut out = Vec::with_capacity(speeds.len() * tracks.len());
     for (k, &s) in speeds.iter().enumerate() {
         for (t, tr) in tracks.iter().enumerate() {
-            out.push(CampbellPoint::of(
-                s,
-                numbers[t][k],
-                &tr[k],
-                continuity[t][k],
-            ));
+            if let Some(m) = &tr[k] {
+                out.push(CampbellPoint::of(s, numbers[t][k], m, continuity[t][k]));
+            }
         }
     }
     out
@@ -337,7 +370,7 @@ mod tests {
     #[test]
     fn a_track_that_loses_its_mode_starts_a_new_mode_number() {
         let c = |deg: f64| [deg.to_radians().cos(), deg.to_radians().sin()];
-        let tracks = vec![
+        let tracks: Tracks = vec![
             vec![
                 mode_with([1.0, 0.0], 10.0),
                 mode_with([1.0, 0.0], 11.0),
@@ -350,7 +383,10 @@ mod tests {
                 mode_with(c(60.0), 22.0),
                 mode_with(c(90.0), 23.0),
             ],
-        ];
+        ]
+        .into_iter()
+        .map(|t| t.into_iter().map(Some).collect())
+        .collect();
         let (numbers, continuity) = numbering(&tracks);
         assert_eq!(numbers, vec![vec![0, 0, 2, 2], vec![1, 1, 1, 1]]);
         assert!(continuity[0][2] < 1e-30 && (continuity[1][2] - 0.75).abs() < 1e-12);
@@ -433,5 +469,112 @@ mod tests {
         for cs in &c.critical_speeds {
             assert!(cs.mode <= last);
         }
+    }
+
+    /// Regression (issue 14): a 4-element shaft with strong viscous internal damping
+    /// (η = 1e-2 s) has, at some speeds, fewer oscillatory modes (Im λ > 0) than the slots
+    /// tracked: η K overdamps the high FE modes into real eigenvalue pairs, and how many
+    /// depends on the speed (the circulatory Ω η K_c term). Tracking used to assume `count`
+    /// candidates at every speed and indexed with usize::MAX. Now the slots left without a
+    /// mode are empty there: the diagram must succeed, every point be a finite oscillatory mode
+    /// (ω_d > 0), and each mode number still be one run of consecutive speeds whose points
+    /// after the first all have continuity ≥ 0.5.
+    #[test]
+    fn overdamped_modes_leave_slots_empty_instead_of_breaking_tracking() {
+        use crate::fe::{Bearing, Material, ShaftElement};
+        let steel = Material {
+            density: 7810.0,
+            youngs_modulus: 211e9,
+            shear_modulus: 81.2e9,
+        };
+        let mut el = ShaftElement::new(0.5 / 4.0, 0.02, 0.0, steel);
+        el.internal_damping = 1e-2;
+        let b = |node| Bearing::constant(node, [1e8, 0.0, 0.0, 1e8], [0.0; 4]);
+        let mut r = Rotor::new(vec![el; 4], vec![], vec![b(0), b(4)]).unwrap();
+        let speeds: Vec<f64> = (0..31).map(|k| 20.0 * k as f64).collect();
+        // The premise: the number of oscillatory modes changes over the speed range and is
+        // below the 6 + 4 candidates asked for somewhere.
+        let counts: Vec<usize> = speeds
+            .iter()
+            .map(|&s| {
+                r.set_speed(s);
+                modes(&r, &ModalOptions { modes: 10 }).unwrap().len()
+            })
+            .collect();
+        assert!(counts.iter().any(|&c| c < 6), "{counts:?}");
+        let c = campbell(&mut r, &speeds, &CampbellOptions::default());
+        assert!(c.status.is_success(), "{:?}", c.status);
+        assert!(!c.points.is_empty());
+        assert!(c
+            .points
+            .iter()
+            .all(|p| p.damped_frequency > 0.0 && p.damping_ratio.is_finite()));
+        let last = c.points.iter().map(|p| p.mode).max().unwrap();
+        for m in 0..=last {
+            let pts: Vec<&CampbellPoint> = c.points.iter().filter(|p| p.mode == m).collect();
+            let idx: Vec<usize> = pts
+                .iter()
+                .map(|p| speeds.iter().position(|&s| s == p.speed).unwrap())
+                .collect();
+            assert!(
+                idx.windows(2).all(|w| w[1] == w[0] + 1),
+                "mode {m}: {idx:?}"
+            );
+            assert!(pts.iter().skip(1).all(|p| p.continuity >= 0.5), "mode {m}");
+        }
+        let st = crate::modal::stability(&mut r, &speeds, 6);
+        assert!(st.status.is_success(), "{:?}", st.status);
+    }
+
+    /// Hand-built: three slots, and a middle speed with only one candidate (shape (0, 1), the
+    /// mode of the slot at ω_d ≈ 20). The other two slots are empty there; going down to the
+    /// first speed the empty slot whose mode left takes the candidate left over. A mode after a
+    /// gap is a new mode number (continuity 0: nothing says it is the one that left).
+    #[test]
+    fn a_speed_with_fewer_candidates_than_slots_leaves_slots_empty() {
+        let per_speed = vec![
+            vec![mode_with([1.0, 0.0], 10.0), mode_with([0.0, 1.0], 20.0)],
+            vec![mode_with([0.0, 1.0], 21.0)],
+            vec![
+                mode_with([1.0, 0.0], 12.0),
+                mode_with([0.0, 1.0], 22.0),
+                mode_with([1.0, 1.0], 30.0),
+            ],
+        ];
+        let tracks = follow(per_speed, 3);
+        let present: Vec<Vec<bool>> = tracks
+            .iter()
+            .map(|t| t.iter().map(Option::is_some).collect())
+            .collect();
+        // By damped frequency at the first speed (10, 20), then the slot appearing later.
+        assert_eq!(
+            present,
+            vec![
+                vec![true, false, true],
+                vec![true, true, true],
+                vec![false, false, true],
+            ]
+        );
+        let pts = rows(&[0.0, 1.0, 2.0], &tracks);
+        assert_eq!(pts.len(), 6);
+        let point = |speed: f64, wd: f64| {
+            pts.iter()
+                .find(|p| p.speed == speed && p.damped_frequency == wd)
+                .unwrap()
+        };
+        let numbers: Vec<usize> = [
+            (0.0, 10.0),
+            (0.0, 20.0),
+            (1.0, 21.0),
+            (2.0, 22.0),
+            (2.0, 12.0),
+            (2.0, 30.0),
+        ]
+        .iter()
+        .map(|&(s, w)| point(s, w).mode)
+        .collect();
+        assert_eq!(numbers, [0, 1, 1, 1, 2, 3]);
+        assert_eq!(point(2.0, 12.0).continuity, 0.0);
+        assert_eq!(point(1.0, 21.0).continuity, 1.0);
     }
 }

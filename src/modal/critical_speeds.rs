@@ -27,22 +27,25 @@ pub struct CriticalSpeed {
 pub fn critical_speeds(
     rotor: &mut Rotor,
     speeds: &[f64],
-    tracks: &[Vec<Mode>],
+    tracks: &[Vec<Option<Mode>>],
     orders: &[f64],
 ) -> Vec<CriticalSpeed> {
     let old = rotor.speed();
     let mut out = Vec::new();
     for (t, tr) in tracks.iter().enumerate() {
         for &n in orders {
-            let g = |k: usize| tr[k].damped_frequency - n * speeds[k];
             for k in 0..speeds.len().saturating_sub(1) {
-                let (ga, gb) = (g(k), g(k + 1));
+                // Only between two speeds where the slot holds a mode (none where it is
+                // overdamped).
+                let (Some(a), Some(b)) = (&tr[k], &tr[k + 1]) else {
+                    continue;
+                };
+                let (ga, gb) = (
+                    a.damped_frequency - n * speeds[k],
+                    b.damped_frequency - n * speeds[k + 1],
+                );
                 if ga == 0.0 || ga * gb < 0.0 {
-                    let nearest = if ga.abs() < gb.abs() {
-                        &tr[k]
-                    } else {
-                        &tr[k + 1]
-                    };
+                    let nearest = if ga.abs() < gb.abs() { a } else { b };
                     if let Some((speed, m)) =
                         refine(rotor, n, (speeds[k], ga), (speeds[k + 1], gb), nearest)
                     {
@@ -66,7 +69,7 @@ pub fn critical_speeds(
 fn follow(rotor: &mut Rotor, speed: f64, like: &Mode) -> Option<Mode> {
     rotor.set_speed(speed);
     let cand = modes(rotor, &ModalOptions { modes: 12 }).ok()?;
-    let p = assign(&[like], &cand)[0];
+    let p = assign(&[Some(like)], &cand)[0]?;
     cand.into_iter().nth(p)
 }
 

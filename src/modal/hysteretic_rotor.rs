@@ -95,7 +95,7 @@ pub fn lossy_track(
     loss: &[f64],
     speeds: &[f64],
     count: usize,
-) -> Result<(Vec<Vec<Mode>>, Status), (f64, ModalError)> {
+) -> Result<(super::campbell::Tracks, Status), (f64, ModalError)> {
     use rayon::prelude::*;
     let all: Vec<_> = speeds
         .par_iter()
