@@ -148,28 +148,96 @@ impl Lu {
 /// its iteration is bounded: faer 0.24's QR never returns on some exactly structured matrices
 /// (observed on the state matrix of an isotropic 20-element two-disk rotor at rest, 168 states;
 /// a 1e-13 perturbation or any speed > 0 avoids it), while nalgebra reports non-convergence.
+///
+/// `None` for a matrix with a NaN or infinite entry (faer's solver asserts on one, and the
+/// balancing would never end on an infinite row sum) and when the iteration does not converge.
+/// A matrix whose largest entry is beyond [`EIGEN_SCALE_LIMIT`] (or below its inverse) is first
+/// scaled by a power of two, exactly, so that the QR's norms and shifts cannot overflow, and the
+/// eigenvalues are scaled back (they may then overflow to infinity: callers check).
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
     let n = a.nrows();
-    let mut m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)]);
+    let big = max_abs_finite(a)?;
+    let scale = power_of_two_scale(big);
+    let mut m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)] * scale);
+    let back = |z: C64| C64::new(z.re / scale, z.im / scale);
     balance(&mut m);
     if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1)) {
         let ev = schur.complex_eigenvalues();
-        return Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect());
+        return Some(ev.iter().map(|z| back(C64::new(z.re, z.im))).collect());
     }
-    a.eigenvalues().ok()
+    let scaled = Mat::from_fn(n, a.ncols(), |i, j| a[(i, j)] * scale);
+    let ev = scaled.eigenvalues().ok()?;
+    Some(ev.into_iter().map(back).collect())
+}
+
+/// Beyond this largest |entry| (or below its inverse) [`eigenvalues`] scales the matrix first:
+/// 2^500 ≈ 3e150, far from any physical model's entries and from overflow in squares.
+pub const EIGEN_SCALE_LIMIT: f64 = 3.273390607896142e150;
+
+/// The largest |entry| of `a`, `None` if an entry is NaN or infinite.
+fn max_abs_finite<T: AbsLike>(a: MatRef<'_, T>) -> Option<f64> {
+    let mut big = 0.0f64;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let v = a[(i, j)].abs_like();
+            if !v.is_finite() {
+                return None;
+            }
+            big = big.max(v);
+        }
+    }
+    Some(big)
+}
+
+/// |z| up to a factor √2 for the entry types of [`eigenvalues`] and [`complex_eigenvalues`]
+/// (NaN when any part is NaN or infinite).
+trait AbsLike {
+    fn abs_like(&self) -> f64;
+}
+
+impl AbsLike for f64 {
+    fn abs_like(&self) -> f64 {
+        self.abs()
+    }
+}
+
+impl AbsLike for C64 {
+    fn abs_like(&self) -> f64 {
+        if self.re.is_finite() && self.im.is_finite() {
+            self.re.abs().max(self.im.abs())
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// 1, or (for `big` beyond [`EIGEN_SCALE_LIMIT`] or below its inverse, not zero) the power of
+/// two that brings `big` to about 1: multiplying by it, and dividing back, is exact.
+fn power_of_two_scale(big: f64) -> f64 {
+    if big == 0.0 || (1.0 / EIGEN_SCALE_LIMIT..=EIGEN_SCALE_LIMIT).contains(&big) {
+        return 1.0;
+    }
+    let e = (big.log2().round() as i32).clamp(-1000, 1000);
+    2f64.powi(-e)
 }
 
 /// Every eigenvalue of a complex square matrix by nalgebra's complex Schur form, the QR
 /// iteration capped at 100 n sweeps (so it cannot hang); `None` if it does not converge.
+/// `None` for a non-finite entry; scaled as [`eigenvalues`] when its entries are extreme.
 pub fn complex_eigenvalues(a: MatRef<'_, C64>) -> Option<Vec<C64>> {
     let n = a.nrows();
+    let scale = power_of_two_scale(max_abs_finite(a)?);
     let m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| {
         let z = a[(i, j)];
-        nalgebra::Complex::new(z.re, z.im)
+        nalgebra::Complex::new(z.re * scale, z.im * scale)
     });
     let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1))?;
     let ev = schur.eigenvalues()?;
-    Some(ev.iter().map(|z| C64::new(z.re, z.im)).collect())
+    Some(
+        ev.iter()
+            .map(|z| C64::new(z.re / scale, z.im / scale))
+            .collect(),
+    )
 }
 
 /// Balances `m` in place by a diagonal similarity D⁻¹ M D with powers of two (exact in floating

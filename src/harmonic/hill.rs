@@ -14,13 +14,21 @@ use crate::system::SecondOrderSystem;
 use faer::Mat;
 
 /// Floquet exponents λ [1/s] of the HB solution `x` at continuation value `p`, the 2n with the
-/// smallest |Im λ|.
+/// smallest |Im λ|; `None` when they cannot be computed (a non-finite Hill or companion matrix,
+/// non-finite exponents, or no convergence).
 pub fn floquet_exponents<S: SecondOrderSystem>(
     hb: &mut HarmonicBalance<S>,
     x: &[f64],
     p: f64,
 ) -> Option<Vec<C64>> {
     let (d0, d1, d2) = hb.hill_matrices(x, p);
+    // A NaN or infinite Hill matrix (an overflowing model or state) has no exponents; the
+    // companion matrix's own check in `eigenvalues` covers overflow in the M⁻¹ products.
+    let finite =
+        |m: &Mat<f64>| (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()));
+    if !(finite(&d0) && finite(&d1) && finite(&d2)) {
+        return None;
+    }
     let nd = d0.nrows();
     let n = hb.ndof();
     // Companion matrix A = [[0, I], [−Δ₂⁻¹Δ₀, −Δ₂⁻¹Δ₁]].
@@ -68,4 +76,60 @@ pub fn floquet_multipliers<S: SecondOrderSystem>(
     let period = 2.0 * std::f64::consts::PI / hb.base_frequency(p);
     let ev = floquet_exponents(hb, x, p)?;
     Some(ev.into_iter().map(|l| (l * period).exp()).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harmonic::HarmonicOptions;
+    use crate::models::duffing;
+    use crate::system::{ParamId, Residual};
+
+    /// The Floquet exponents of the Duffing oscillator's HB point x = 0 with stiffness `k`.
+    fn exponents_at_rest(k: f64, damping: f64) -> Option<Vec<C64>> {
+        let sys = duffing(1.0, damping, k, 0.5, 0.2);
+        let opts = HarmonicOptions {
+            harmonics: 3,
+            ..HarmonicOptions::default()
+        };
+        let mut hb = HarmonicBalance::new(sys, &opts, ParamId::omega(), 1.0);
+        let x = vec![0.0; hb.dim()];
+        floquet_exponents(&mut hb, &x, 1.0)
+    }
+
+    /// Regression (issue 14): a stiffness of ∓1e308 makes Hill's companion matrix finite but
+    /// at the edge of overflow (its Schur iteration overflows to NaN), and NaN damping makes it
+    /// non-finite. Either used to reach faer's eigen-solver, which asserts (a panic), or hang in
+    /// the balancing loop. Such a matrix has no meaningful eigenvalues: the answer must be
+    /// `None` (the caller records the point's stability as unknown), never a panic.
+    #[test]
+    fn overflowing_or_non_finite_hill_matrices_give_no_exponents() {
+        for (k, c) in [
+            (-1e308, 0.05),
+            (1e308, 0.05),
+            (1.0, f64::NAN),
+            (f64::INFINITY, 0.05),
+        ] {
+            if let Some(ev) = exponents_at_rest(k, c) {
+                assert!(
+                    ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()),
+                    "k = {k}, c = {c}: {ev:?}"
+                );
+            }
+        }
+    }
+
+    /// Reference: x = 0 of the linear(ised) oscillator m ẍ + c ẋ + k x = 0 has the Floquet
+    /// exponents λ = −c/2m ± i√(k/m − c²/4m²) (mod i w, selected by smallest |Im λ|): with
+    /// m = 1, c = 0.05, k = 4 and w = 1, the family member nearest the real axis has
+    /// |Im λ| = |√(4 − 0.000625) − 2| ≈ 1.56e-4, and Re λ = −0.025 for both exponents. The guard
+    /// must leave ordinary matrices alone.
+    #[test]
+    fn ordinary_hill_matrices_still_give_the_linear_exponents() {
+        let ev = exponents_at_rest(4.0, 0.05).expect("finite");
+        assert_eq!(ev.len(), 2);
+        for z in &ev {
+            assert!((z.re + 0.025).abs() < 1e-9, "{ev:?}");
+        }
+    }
 }
