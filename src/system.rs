@@ -268,6 +268,11 @@ pub enum Status {
     CorrectorFailed { at: f64, residual: Option<f64> },
     /// A Poincaré section was not crossed before the time limit; `at` is the time reached [s].
     SectionNotCrossed { at: f64 },
+    /// A fixed time step is numerically unstable: from time `at` [s] back, step after step the
+    /// state grew several-fold while the step's own error estimate was a sizeable part of it
+    /// (the step resolves nothing and amplifies; a smaller `fixed_step` or error control is
+    /// needed). The trajectory up to `at` is kept.
+    UnstableStep { at: f64 },
 }
 
 impl Status {
@@ -292,6 +297,7 @@ impl Status {
             Status::NonFinite { .. } => "non_finite",
             Status::CorrectorFailed { .. } => "corrector_failed",
             Status::SectionNotCrossed { .. } => "section_not_crossed",
+            Status::UnstableStep { .. } => "unstable_step",
         }
     }
 }

@@ -62,6 +62,10 @@ fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
     file
 }
 
+fn summary(out_dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap()
+}
+
 /// A lateral steel shaft of `elements` elements, 20 m long, 50 mm, pinned at both ends.
 fn long_shaft(elements: usize, analysis: &str) -> String {
     format!(
@@ -182,4 +186,36 @@ fn strongly_internally_damped_shaft_runs_stability_and_campbell() {
         }
         support::assert_replots(&out_dir.join("m.json"));
     }
+}
+
+/// Item 5. DP5 with `fixed_step = 100` on an oscillator of ω_n = 1 (hλ ≈ 100i, far outside
+/// the stability region, |R(hλ)| ≈ 1.7e9 per step) used to report success with |v| ≈ 1e73.
+/// The run must end with `unstable_step` (exit 1), keeping the partial result files.
+#[test]
+fn an_unstable_fixed_step_ends_with_a_status() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(
+        tmp.path(),
+        "coarse.toml",
+        "name = \"coarse\"\n[model]\nkind = \"duffing\"\ndamping = 0.05\nstiffness = 1.0\ncubic = 0.0\n\
+         force = 0.2\n[[analysis]]\nname = \"ts\"\nkind = \"time_series\"\nomega = 1.0\n\
+         integrator = { fixed_step = 100.0 }\ncomponents = [\"q0\", \"v0\"]\n",
+    );
+    let out_dir = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out_dir);
+    assert_eq!(code, Some(1), "{err}");
+    let s = summary(&out_dir);
+    assert_eq!(s["analyses"][0]["status"], "unstable_step", "{s}");
+    assert!(out_dir.join("ts.csv").exists() && out_dir.join("ts.json").exists());
+    // A fixed step that DP5 resolves (h = T/100) is not flagged.
+    let file = write(
+        tmp.path(),
+        "fine.toml",
+        &std::fs::read_to_string(&file)
+            .unwrap()
+            .replace("fixed_step = 100.0", "fixed_step = 0.0628"),
+    );
+    let out_dir = tmp.path().join("fine");
+    let (code, err) = support::run(&file, &out_dir);
+    assert_eq!(code, Some(0), "{err}");
 }

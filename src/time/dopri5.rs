@@ -46,6 +46,17 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// Fixed-step instability watch: a step is *amplifying* when the state norm grows by more than
+/// `GROWTH` and the embedded error estimate exceeds `UNRESOLVED` of the new state (the step
+/// resolves none of what it adds); `AMPLIFYING_STEPS` of them in a row end the run with
+/// [`Status::UnstableStep`]. Outside DP5's stability region |R(hλ)| grows with |hλ| (≈ 1.7e9
+/// per step at hλ = 100i) and the error estimate is 0.3 to 3 times the step's result; a resolved
+/// step has an estimate orders of magnitude below the state, and a forced start from rest
+/// (x ∝ t²) grows more than twofold for three steps at most.
+const GROWTH: f64 = 2.0;
+const UNRESOLVED: f64 = 0.1;
+const AMPLIFYING_STEPS: usize = 5;
+
 /// PI controller constants: safety factor, β, step ratio bounds.
 const SAFE: f64 = 0.9;
 const BETA: f64 = 0.04;
@@ -74,6 +85,8 @@ pub struct Dopri5 {
     k: [Vec<f64>; 7],
     facold: f64,
     attempts: usize,
+    /// Consecutive amplifying fixed steps (see [`AMPLIFYING_STEPS`]).
+    amplifying: usize,
     stats: IntegratorStats,
     ready: bool,
 }
@@ -97,6 +110,7 @@ impl Dopri5 {
             k: [v(), v(), v(), v(), v(), v(), v()],
             facold: 1e-4,
             attempts: 0,
+            amplifying: 0,
             stats: IntegratorStats::default(),
             ready: false,
         }
@@ -120,6 +134,7 @@ impl Dopri5 {
         b[0].copy_from_slice(&a[0]);
         self.facold = 1e-4;
         self.h_last = 0.0;
+        self.amplifying = 0;
         self.h = match (self.opts.fixed_step, self.opts.h_init) {
             (Some(h), _) | (None, Some(h)) => h,
             _ => self.initial_step(sys),
@@ -241,7 +256,8 @@ impl Dopri5 {
     }
 
     /// One accepted step (retrying rejected ones). Ends with `Err(status)` on a step below
-    /// the floor, a non-finite state, or the step budget used up.
+    /// the floor, a non-finite state, an unstable fixed step ([`Status::UnstableStep`]), or the
+    /// step budget used up.
     pub fn step(&mut self, sys: &mut impl FirstOrderSystem) -> Result<(), Status> {
         if !self.ready {
             return Err(Status::start_failed(f64::NAN));
@@ -323,6 +339,25 @@ impl Dopri5 {
             let fac_next;
             if self.opts.fixed_step.is_some() {
                 fac_next = 1.0;
+                // No error control, but the error estimate still tells an unstable step.
+                let (mut e_max, mut x_old, mut x_max) = (0.0f64, 0.0f64, 0.0f64);
+                for i in 0..n {
+                    let e = h
+                        * (E1 * k[0][i]
+                            + E3 * k[2][i]
+                            + E4 * k[3][i]
+                            + E5 * k[4][i]
+                            + E6 * k[5][i]
+                            + E7 * k[6][i]);
+                    e_max = e_max.max(e.abs());
+                    x_old = x_old.max(x[i].abs());
+                    x_max = x_max.max(xn[i].abs());
+                }
+                if x_max > GROWTH * x_old && e_max > UNRESOLVED * x_max {
+                    self.amplifying += 1;
+                } else {
+                    self.amplifying = 0;
+                }
             } else {
                 let mut err = 0.0;
                 for i in 0..n {
@@ -368,6 +403,9 @@ impl Dopri5 {
             }
             if self.x.iter().any(|v| !v.is_finite()) {
                 return Err(Status::NonFinite { at: self.t });
+            }
+            if self.amplifying >= AMPLIFYING_STEPS {
+                return Err(Status::UnstableStep { at: self.t });
             }
             return Ok(());
         }
