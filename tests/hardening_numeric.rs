@@ -219,3 +219,37 @@ fn an_unstable_fixed_step_ends_with_a_status() {
     let (code, err) = support::run(&file, &out_dir);
     assert_eq!(code, Some(0), "{err}");
 }
+
+/// Item 6. A rotor with no bearings has rigid-body motions (λ = 0, defective, which rounding
+/// splits into tiny eigenvalues of either sign); `stability` used to read one as a mode with
+/// ζ = −0.5 and report a threshold at 0 rad/s. Rigid-body modes must be excluded: an undamped
+/// free rotor is neutrally stable, so no threshold; no tracked point with a rounding-level
+/// "damping ratio" of order one (ζ < −1e-3); and the modal analysis at rest starts at the free
+/// shaft's first flexible mode, not at λ ≈ 0: a 1 m, 50 mm free–free steel shaft, Euler–
+/// Bernoulli (4.730)² √(EI/ρA)/L² = 22.37 × 64.95 = 1453 rad/s (Timoshenko: 1444, within 2 %).
+#[test]
+fn a_rotor_without_bearings_has_no_rigid_body_instability() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "name = \"free\"\n[model]\nkind = \"rotor\"\n\
+         material = { density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }\n\
+         shaft = [ { length = 1.0, outer_diameter = 0.05, elements = 10 } ]\nbearings = []\n\
+         [[analysis]]\nname = \"st\"\nkind = \"stability\"\nspeed = [0.0, 500.0]\npoints = 11\n\
+         [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n";
+    let file = write(tmp.path(), "free.toml", text);
+    let out_dir = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out_dir);
+    assert_eq!(code, Some(0), "{err}");
+    let st: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("st.json")).unwrap()).unwrap();
+    assert!(st["threshold_speed"].is_null(), "{}", st["threshold_speed"]);
+    let points = st["points"].as_array().unwrap();
+    assert!(!points.is_empty());
+    for p in points {
+        assert!(p["damping_ratio"].as_f64().unwrap() > -1e-3, "{p}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("m.json")).unwrap()).unwrap();
+    let modes = m["points"].as_array().unwrap();
+    let lowest = modes[0]["natural_frequency"].as_f64().unwrap();
+    assert!((lowest - 1453.0).abs() < 0.02 * 1453.0, "{lowest}");
+}

@@ -170,17 +170,16 @@ pub fn state_matrix_of(
     }))
 }
 
-/// Every eigenvalue of the state matrix at the rotor's current speed (for stability). On a
-/// rotor with axial and torsional DOFs the rigid-body cluster is left out: a free twist or
-/// axial translation is a defective λ = 0 that rounding splits into ±√ε ‖A‖ (about 1e-8 of
-/// the largest |λ|, either sign), so eigenvalues below 1e-6 of the largest |λ| are dropped.
+/// Every eigenvalue of the state matrix at the rotor's current speed (for stability). The
+/// rigid-body cluster is left out: a free twist, an axial translation, or the lateral
+/// translations and tilts of a rotor without (enough) bearings is a defective λ = 0 that
+/// rounding splits into ±√ε ‖A‖ (about 1e-8 of the largest |λ|, either sign), so eigenvalues
+/// below 1e-6 of the largest |λ| are dropped.
 pub fn eigenvalues(rotor: &Rotor) -> Result<Vec<C64>, ModalError> {
     let a = state_matrix(rotor)?;
     let mut ev = crate::linalg::eigenvalues(a.as_ref()).ok_or(ModalError::NoConvergence)?;
-    if rotor.dof_set() != DofSet::Lateral {
-        let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-        ev.retain(|z| z.norm() > 1e-6 * scale);
-    }
+    let scale = ev.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+    ev.retain(|z| z.norm() > 1e-6 * scale);
     Ok(ev)
 }
 
@@ -279,15 +278,19 @@ pub fn dense_spectrum(
 /// nearest zero by shift-invert Arnoldi on the sparse matrices, falling back to the dense
 /// solver if Arnoldi does not converge (up to [`DENSE_FALLBACK_LIMIT`] states).
 pub fn modes(rotor: &Rotor, options: &ModalOptions) -> Result<Vec<Mode>, ModalError> {
-    if rotor.dof_set() == DofSet::Lateral {
-        return lowest_modes(rotor, options);
-    }
     // Rigid-body motions (λ = 0: the free twist, the axial translation without axial
     // bearings, lateral ones without bearings) come out as rounding-level eigenvalues: ask for
     // six more (a free body has at most six), drop those below 1e-6 of the rotor's frequency
     // scale √(tr K / tr M).
     let (tr_m, tr_k) = rotor.sparse_matrices_at(rotor.speed()).abs_traces();
     let rigid = 1e-6 * (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt();
+    if rotor.dof_set() == DofSet::Lateral {
+        // A laterally supported rotor has none: its lowest modes are the answer as they are.
+        let out = lowest_modes(rotor, options)?;
+        if out.iter().all(|m| m.natural_frequency > rigid) {
+            return Ok(out);
+        }
+    }
     let more = ModalOptions {
         modes: options.modes + 6,
     };

@@ -7,7 +7,7 @@
 
 use super::campbell::{rows, track, CampbellResult};
 use super::modal::{rotor_stability_spectrum, Spectrum};
-use crate::fe::{DofSet, Rotor};
+use crate::fe::Rotor;
 use crate::system::Status;
 
 /// A stability result (a [`CampbellResult`] with `kind = "stability"` and the threshold).
@@ -31,26 +31,37 @@ pub(crate) fn growth_of(spectrum: &Spectrum) -> f64 {
     }
 }
 
-/// Largest real part of the eigenvalues searched at `speed` (see the module doc). On a rotor
-/// with axial and torsional DOFs the rigid-body cluster (a free twist or axial translation, a
-/// defective λ = 0 that rounding splits into tiny λ of either sign) is left out: eigenvalues
-/// below 1e-6 of the largest |λ| of the whole spectrum, or of √(tr K / tr M) for the lowest
-/// ones.
+/// Largest real part of the eigenvalues searched at `speed` (see the module doc). The
+/// rigid-body cluster (a free twist or axial translation, the lateral translations and tilts
+/// of a rotor without bearings: a defective λ = 0 that rounding splits into tiny λ of either
+/// sign, which would read as growth at every speed) is left out: eigenvalues below 1e-6 of the
+/// largest |λ| of the whole spectrum, or of √(tr K / tr M) for the lowest ones (the filter of
+/// [`super::modal::eigenvalues`] and [`super::modal::modes`]); with such a cluster present,
+/// the real parts of the eigenvalues near it are read with their rounding error.
 fn growth(rotor: &mut Rotor, speed: f64, count: usize) -> Option<f64> {
     rotor.set_speed(speed);
     let mut sp = rotor_stability_spectrum(rotor, count).ok()?;
-    if rotor.dof_set() != DofSet::Lateral {
-        let (ev, scale) = match &mut sp {
-            Spectrum::All(ev) => {
-                let big = ev.iter().fold(0.0f64, |a, z| a.max(z.norm()));
-                (ev, big)
-            }
-            Spectrum::Lowest(ev) => {
-                let (tr_m, tr_k) = rotor.sparse_matrices_at(speed).abs_traces();
-                (ev, (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt())
-            }
-        };
-        ev.retain(|z| z.norm() > 1e-6 * scale);
+    let (ev, scale) = match &mut sp {
+        Spectrum::All(ev) => {
+            let big = ev.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+            (ev, big)
+        }
+        Spectrum::Lowest(ev) => {
+            let (tr_m, tr_k) = rotor.sparse_matrices_at(speed).abs_traces();
+            (ev, (tr_k / tr_m.max(f64::MIN_POSITIVE)).sqrt())
+        }
+    };
+    let all = ev.len();
+    ev.retain(|z| z.norm() > 1e-6 * scale);
+    if ev.len() < all {
+        // The rotor has rigid-body motions. Eigenvalues near their defective λ = 0 are
+        // ill-conditioned: a perturbation of size ε s² splits the cluster to about √ε s and
+        // moves a simple eigenvalue at distance |λ| by about ε s²/|λ| (the precession
+        // λ = ±iΩ I_p/I_d of a free spinning rotor's rigid tilt, which leaves the cluster as
+        // the speed rises, carries real parts of that size). Within ten times that a real
+        // part is rounding, not growth; the flexible modes (|λ| ≫ √ε s) keep the usual test.
+        let noise = |z: &crate::linalg::C64| 10.0 * f64::EPSILON * scale * scale / z.norm();
+        ev.retain(|z| z.re.abs() > noise(z));
     }
     Some(growth_of(&sp))
 }
