@@ -351,6 +351,11 @@ pub enum Status {
     SectionNotCrossed { at: f64 },
     /// Stopped on request ([`interrupt`], SIGINT in the CLI) after the point at `at`.
     Interrupted { at: f64 },
+    /// A fixed time step is numerically unstable: from time `at` [s] back, step after step the
+    /// state grew several-fold while the step's own error estimate was a sizeable part of it
+    /// (the step resolves nothing and amplifies; a smaller `fixed_step` or error control is
+    /// needed). The trajectory up to `at` is kept.
+    UnstableStep { at: f64 },
 }
 
 impl Status {
@@ -376,6 +381,7 @@ impl Status {
             Status::CorrectorFailed { .. } => "corrector_failed",
             Status::SectionNotCrossed { .. } => "section_not_crossed",
             Status::Interrupted { .. } => "interrupted",
+            Status::UnstableStep { .. } => "unstable_step",
         }
     }
 }
