@@ -470,3 +470,34 @@ fn rotor_studies_list_report_and_replot() {
     assert_eq!(out.status.code(), Some(0));
     assert!(tmp.path().join("stability.svg").exists());
 }
+
+/// Campbell orders are distinct and at most 32 (each order is crossed with every mode and each
+/// crossing refined: 2000 repeated orders took minutes and ignored Ctrl-C).
+#[test]
+fn campbell_orders_are_bounded_and_distinct() {
+    let study = |orders: &str| {
+        format!(
+            "name = \"r\"\n[model]\nkind = \"rotor\"\nmaterial = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
+             shaft = [ {{ length = 0.5, outer_diameter = 0.05, elements = 4 }} ]\n\
+             bearings = [ {{ node = 0, kxx = 1.0e6, kyy = 1.0e6 }}, {{ node = 4, kxx = 1.0e6, kyy = 1.0e6 }} ]\n\
+             [[analysis]]\nname = \"c\"\nkind = \"campbell\"\nspeed = [0.0, 100.0]\npoints = 5\nmodes = 2\norders = {orders}\n"
+        )
+    };
+    let many = format!(
+        "[{}]",
+        (1..=33)
+            .map(|k| format!("{k}.0"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let at_33 = 10 + many.rfind(", 33.0").unwrap() + 2;
+    support::assert_rejected(&[
+        (
+            study("[1.0, 2.0, 1.0]"),
+            "13:21".to_string(),
+            "listed twice",
+        ),
+        (study(&many), format!("13:{at_33}"), "at most 32 orders"),
+    ]);
+    support::assert_accepted(&study("[1.0, 2.0, 0.5]"));
+}

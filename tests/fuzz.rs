@@ -334,7 +334,8 @@ fn whirl(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, bool) {
         if t0.elapsed() > 2 * LIMIT {
             child.kill().ok();
             let _ = child.wait();
-            let input = std::fs::read_to_string(args[1]).unwrap_or_default();
+            let mut input = std::fs::read_to_string(args[1]).unwrap_or_default();
+            input.truncate(input.floor_char_boundary(3000));
             panic!(
                 "whirl {args:?} hung: still running {LIMIT:?} after SIGINT\n--- input ---\n{input}"
             );
@@ -392,7 +393,7 @@ fn judge(
     let show = || {
         format!(
             "{case}\n--- input ---\n{}\n--- stderr ---\n{err}",
-            &text[..text.len().min(3000)]
+            &text[..text.floor_char_boundary(3000)]
         )
     };
     assert!(!err.contains("panicked"), "panic: {}", show());

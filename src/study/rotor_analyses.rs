@@ -220,8 +220,25 @@ pub fn validate(
                     "expected at least one order n > 0",
                 ));
             }
+            // Each order is a line to cross with every mode (a refinement per crossing).
+            const MAX_ORDERS: usize = 32;
+            if s.orders.len() > MAX_ORDERS {
+                return Err(src.at(
+                    &path!["analysis", i, "orders", MAX_ORDERS],
+                    &format!(
+                        "expected at most {MAX_ORDERS} orders, got {}",
+                        s.orders.len()
+                    ),
+                ));
+            }
             for (k, &n) in s.orders.iter().enumerate() {
                 positive(src, n, &path!["analysis", i, "orders", k], "an order n")?;
+                if s.orders[..k].contains(&n) {
+                    return Err(src.at(
+                        &path!["analysis", i, "orders", k],
+                        &format!("order {n} is listed twice; expected distinct orders"),
+                    ));
+                }
             }
             Ok(())
         }
