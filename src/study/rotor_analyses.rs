@@ -225,7 +225,7 @@ pub fn validate(
             if s.orders.len() > MAX_ORDERS {
                 return Err(src.at(
                     &path!["analysis", i, "orders", MAX_ORDERS],
-                    &format!(
+                    format!(
                         "expected at most {MAX_ORDERS} orders, got {}",
                         s.orders.len()
                     ),
@@ -236,7 +236,7 @@ pub fn validate(
                 if s.orders[..k].contains(&n) {
                     return Err(src.at(
                         &path!["analysis", i, "orders", k],
-                        &format!("order {n} is listed twice; expected distinct orders"),
+                        format!("order {n} is listed twice; expected distinct orders"),
                     ));
                 }
             }
