@@ -335,7 +335,7 @@ fn whirl(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, bool) {
             child.kill().ok();
             let _ = child.wait();
             let mut input = std::fs::read_to_string(args[1]).unwrap_or_default();
-            input.truncate(input.floor_char_boundary(3000));
+            input.truncate(prefix(&input, 3000).len());
             panic!(
                 "whirl {args:?} hung: still running {LIMIT:?} after SIGINT\n--- input ---\n{input}"
             );
@@ -348,6 +348,15 @@ fn whirl(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, bool) {
         panic!("whirl {args:?} died by signal {sig}: {stderr}");
     }
     (status.code(), stderr, interrupted)
+}
+
+/// The first `n` bytes of `s` or fewer, ending on a character boundary (for messages).
+fn prefix(s: &str, n: usize) -> &str {
+    let mut end = n.min(s.len());
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    &s[..end]
 }
 
 fn root() -> PathBuf {
@@ -393,7 +402,7 @@ fn judge(
     let show = || {
         format!(
             "{case}\n--- input ---\n{}\n--- stderr ---\n{err}",
-            &text[..text.floor_char_boundary(3000)]
+            prefix(text, 3000)
         )
     };
     assert!(!err.contains("panicked"), "panic: {}", show());
