@@ -2,6 +2,7 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod fixed;
 pub mod resolve;
 pub mod resolve_time;
 pub mod ross;

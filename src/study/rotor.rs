@@ -119,6 +119,7 @@ pub struct SectionSpec {
     #[serde(default)]
     pub beta: f64,
     /// `[I₁, I₂]` [m⁴]: an asymmetric section (rotating frame; `stability_map` only).
+    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
     pub principal_second_moments: Option<[f64; 2]>,
 }
 

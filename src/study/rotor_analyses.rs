@@ -47,11 +47,13 @@ fn twenty_one() -> usize {
 #[serde(deny_unknown_fields)]
 pub struct StabilityMapSpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 31).
     #[serde(default = "thirty_one")]
     pub points: usize,
     /// [from, to] uniform axial force [N], tension positive (replaces the sections' own).
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub axial_force: [f64; 2],
     /// Axial forces sampled (default 21).
     #[serde(default = "twenty_one")]
@@ -88,6 +90,7 @@ pub struct ModalSpec {
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled, evenly spaced (default 31).
     #[serde(default = "thirty_one")]
@@ -105,6 +108,7 @@ pub struct SweepSpec {
 #[serde(deny_unknown_fields)]
 pub struct StabilitySpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 31).
     #[serde(default = "thirty_one")]
@@ -132,6 +136,7 @@ pub struct UnbalanceItem {
 #[serde(deny_unknown_fields)]
 pub struct UnbalanceSpec {
     /// [from, to] spin speed = excitation frequency [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 301).
     #[serde(default = "three_hundred_one")]

@@ -106,6 +106,7 @@ pub struct AttachmentSpec {
     /// Grounded on this DOF.
     pub dof: Option<usize>,
     /// Between these two DOFs.
+    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
     pub dofs: Option<[usize; 2]>,
 }
 
@@ -241,6 +242,7 @@ pub enum AnalysisKind {
 #[serde(deny_unknown_fields)]
 pub struct FrfSpec {
     /// [from, to] excitation frequency range [rad/s], 0 < from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub omega: [f64; 2],
 }
 
@@ -251,6 +253,7 @@ pub struct ContinuationSpec {
     /// The continued parameter, e.g. `forcing.amplitude`, `cubic`, `nonlinear[0].gap`.
     pub parameter: String,
     /// [from, to]: start value and end value of the parameter.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub range: [f64; 2],
     /// The fixed excitation frequency ω [rad/s].
     pub omega: f64,
@@ -261,10 +264,12 @@ pub struct ContinuationSpec {
 #[serde(deny_unknown_fields)]
 pub struct FoldCurveSpec {
     /// [from, to] ω range [rad/s] of the FRF that finds the starting fold.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub omega: [f64; 2],
     /// The second parameter.
     pub parameter: String,
     /// [from, to] of the second parameter; the fold is found at `from`.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub range: [f64; 2],
     /// Which fold of the FRF to start from (0 = the first met from `omega[0]`).
     #[serde(default)]

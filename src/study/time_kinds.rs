@@ -158,6 +158,7 @@ pub struct DiagramSpec {
     /// The swept parameter (`omega` or a model parameter).
     pub parameter: String,
     /// [from, to] of the parameter.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub range: [f64; 2],
     /// Grid size (default 200).
     #[serde(default = "default_values")]
@@ -221,6 +222,7 @@ pub struct ShootingSpec {
     /// The continued parameter (`omega` or a model parameter).
     pub parameter: String,
     /// [from, to] of the parameter.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub range: [f64; 2],
     /// Orbit period in forcing periods ν (default 1).
     #[serde(default = "one")]
@@ -247,6 +249,7 @@ pub struct CascadeSpec {
     /// The continued parameter.
     pub parameter: String,
     /// [from, to] of the parameter.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub range: [f64; 2],
     /// Number of period doublings to locate (default 4).
     #[serde(default = "default_doublings")]
