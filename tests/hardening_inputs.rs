@@ -69,3 +69,94 @@ fn fixed_length_arrays_take_exactly_their_length() {
     ];
     support::assert_rejected(&cases);
 }
+
+/// A copy of ROSS's compressor file with line `line` (1-based) replaced by `with`, in a temp
+/// folder next to a study that imports it; returns the folder, the study and the ROSS file.
+fn ross_case(
+    line: usize,
+    with: &str,
+) -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/ross/compressor_example.toml"
+    ))
+    .unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[line - 1] = with;
+    let tmp = tempfile::tempdir().unwrap();
+    let ross = tmp.path().join("rotor.toml");
+    std::fs::write(&ross, lines.join("\n")).unwrap();
+    let study = tmp.path().join("study.toml");
+    std::fs::write(
+        &study,
+        "name = \"r\"\n[model]\nkind = \"ross\"\nfile = \"rotor.toml\"\n\
+         [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 100.0\n",
+    )
+    .unwrap();
+    (tmp, study, ross)
+}
+
+/// NaN in a ROSS file (a shaft length, a disk mass, one entry of a bearing's `kxx` table)
+/// passed `whirl check` and reached the solvers; a one-value `kxx` table against the eight
+/// speeds of `frequency` was stretched into a constant. Each is refused at its place in the
+/// ROSS file (file:line:col of the value), by `check` and `run`, with nothing written. A plain
+/// number for a coefficient stays a constant (ROSS's own meaning), and the unchanged file is
+/// accepted.
+#[test]
+fn ross_files_with_nan_or_short_tables_are_refused_in_the_ross_file() {
+    let nan_kxx = "kxx = [ 114058356.52767764, nan, 151278062.82261127, 167517574.25501704, \
+                   182482162.32682845, 196142055.47605363, 208733674.93027526, 220397122.1576906,]";
+    let cases = [
+        (11, "L = nan", "11:5", "expected a finite number, found NaN"),
+        (
+            1559,
+            "m = nan",
+            "1559:5",
+            "expected a finite number, found NaN",
+        ),
+        (
+            1628,
+            nan_kxx,
+            "1628:29",
+            "`kxx`[1]: expected a finite number, found NaN",
+        ),
+        (
+            1628,
+            "kxx = [ 114058356.52767764,]",
+            "1628:7",
+            "1 values, but `frequency` has 8",
+        ),
+    ];
+    for (line, with, position, phrase) in cases {
+        let (tmp, study, ross) = ross_case(line, with);
+        for cmd in ["check", "run"] {
+            let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"));
+            c.arg(cmd).arg(&study);
+            if cmd == "run" {
+                c.arg("--out").arg(tmp.path().join("out"));
+            }
+            let out = c.output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} `{with}`: {err}");
+            let prefix = format!("{}:{position}:", ross.display());
+            assert!(
+                err.starts_with(&prefix),
+                "{cmd}: expected `{prefix}`, got {err}"
+            );
+            assert!(err.contains(phrase), "{cmd}: expected `{phrase}` in {err}");
+            assert!(!tmp.path().join("out").exists());
+        }
+    }
+    let (_tmp, study, _) = ross_case(1628, "kxx = 114058356.52767764");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .arg("check")
+        .arg(&study)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

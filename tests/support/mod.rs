@@ -37,6 +37,7 @@ pub fn assert_rejected<P: std::fmt::Display>(cases: &[(String, P, &str)]) {
 }
 
 /// `whirl run FILE --out DIR`: its exit code and standard error.
+#[allow(dead_code)]
 pub fn run(file: &std::path::Path, out_dir: &std::path::Path) -> (Option<i32>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_whirl"))
         .arg("run")
@@ -52,6 +53,7 @@ pub fn run(file: &std::path::Path, out_dir: &std::path::Path) -> (Option<i32>, S
 }
 
 /// `whirl plot JSON` re-renders a saved result (exit 0).
+#[allow(dead_code)]
 pub fn assert_replots(json: &std::path::Path) {
     let plot = Command::new(env!("CARGO_BIN_EXE_whirl"))
         .arg("plot")

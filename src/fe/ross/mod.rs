@@ -36,7 +36,9 @@
 //! Rejected, with the position of the offending key or table: a TOML syntax error, a missing or
 //! mistyped key, an unknown key, an element type whirl does not support (named, with its table), a
 //! `ross_version` whose major version is not 2 or 3, coefficient tables of unequal length, a
-//! `frequency` table that is not strictly increasing, negative lengths, diameters or masses.
+//! `frequency` table that is not strictly increasing, a coefficient table whose length is not
+//! that of `frequency` (a plain number is a constant), negative lengths, diameters or masses,
+//! and any NaN or infinite number.
 
 use super::rotor::Rotor;
 use std::fmt;
@@ -521,9 +523,11 @@ impl<'a> Tab<'a> {
     fn f64_opt(&self, key: &str) -> Result<Option<f64>, RossError> {
         match self.get(key) {
             None => Ok(None),
-            Some(item) => number(item.as_value())
-                .map(Some)
-                .ok_or_else(|| self.err_at(key, "expected a number")),
+            Some(item) => match number(item.as_value()) {
+                Some(x) if x.is_finite() => Ok(Some(x)),
+                Some(x) => Err(self.err_at(key, format!("expected a finite number, found {x}"))),
+                None => Err(self.err_at(key, "expected a number")),
+            },
         }
     }
 
@@ -578,8 +582,9 @@ impl<'a> Tab<'a> {
         }
     }
 
-    /// A coefficient: an array of numbers or a single number. Returns the values and the
-    /// positions of each value (for errors).
+    /// A coefficient: an array of numbers or a single number, every one finite. Returns the
+    /// values and the positions of each value (for errors); a single number (not an array)
+    /// has an empty position list, so that only it stands for a constant.
     fn table_values(&self, key: &str) -> Result<Option<Located>, RossError> {
         let Some(item) = self.get(key) else {
             return Ok(None);
@@ -596,6 +601,16 @@ impl<'a> Tab<'a> {
                             format!("{} `{key}`[{i}]: expected a number", self.header),
                         ));
                     };
+                    if !x.is_finite() {
+                        let at = value_pos(v).unwrap_or(self.pos);
+                        return Err(self.p.err(
+                            at,
+                            format!(
+                                "{} `{key}`[{i}]: expected a finite number, found {x}",
+                                self.header
+                            ),
+                        ));
+                    }
                     vals.push(x);
                     pos.push(value_pos(v).unwrap_or(self.pos));
                 }
@@ -605,7 +620,8 @@ impl<'a> Tab<'a> {
                 Ok(Some((vals, pos)))
             }
             v => match number(v) {
-                Some(x) => Ok(Some((vec![x], vec![item_pos(item).unwrap_or(self.pos)]))),
+                Some(x) if x.is_finite() => Ok(Some((vec![x], Vec::new()))),
+                Some(x) => Err(self.err_at(key, format!("expected a finite number, found {x}"))),
                 None => Err(self.err_at(key, "expected a number or an array of numbers")),
             },
         }
@@ -804,7 +820,9 @@ impl<'a> Tab<'a> {
                 )),
                 None => Ok(vec![0.0; len]),
                 Some((v, _)) if v.len() == len => Ok(v),
-                Some((v, _)) if v.len() == 1 => Ok(vec![v[0]; len]),
+                // A plain number is a constant; a one-value table against a longer
+                // `frequency` is a table of the wrong length.
+                Some((v, pos)) if pos.is_empty() => Ok(vec![v[0]; len]),
                 Some((v, _)) => Err(self.err_at(
                     key,
                     if frequency.is_empty() {
@@ -814,9 +832,10 @@ impl<'a> Tab<'a> {
                         )
                     } else {
                         format!(
-                            "{} values, but `frequency` has {} (expected equal lengths or one \
-                             constant)",
+                            "{} values, but `frequency` has {} (expected a table of {} values, \
+                             one per frequency, or a plain number for a constant)",
                             v.len(),
+                            frequency.len(),
                             frequency.len()
                         )
                     },
