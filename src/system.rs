@@ -268,6 +268,10 @@ pub enum Status {
     CorrectorFailed { at: f64, residual: Option<f64> },
     /// A Poincaré section was not crossed before the time limit; `at` is the time reached [s].
     SectionNotCrossed { at: f64 },
+    /// The branch went to infinity: the largest unknown |u_i| grew past `bound` (10⁶ × the
+    /// response scale of the arclength metric) at parameter `at`, as on the asymptote of an
+    /// undamped linear resonance; `norm` is that largest |u_i|. The points before are kept.
+    Unbounded { at: f64, norm: f64, bound: f64 },
 }
 
 impl Status {
@@ -292,6 +296,7 @@ impl Status {
             Status::NonFinite { .. } => "non_finite",
             Status::CorrectorFailed { .. } => "corrector_failed",
             Status::SectionNotCrossed { .. } => "section_not_crossed",
+            Status::Unbounded { .. } => "unbounded",
         }
     }
 }

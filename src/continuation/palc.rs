@@ -116,6 +116,25 @@ impl ContinuationOptions {
 /// |μ| above 1 + this counts as unstable.
 const STABILITY_TOL: f64 = 1e-6;
 
+/// The branch is declared unbounded ([`Status::Unbounded`]) when its largest unknown passes
+/// this many response scales.
+pub const UNBOUNDED_SCALES: f64 = 1e6;
+
+/// Above this many response scales, a branch whose tangent has turned to the state axis
+/// (|τ_p| below [`ASYMPTOTE_TAU`]) and hardly turns (less than [`ASYMPTOTE_TURN_DEG`]) is on an
+/// asymptote: its step may grow past `step_max`, up to half the current norm, so that an
+/// undamped resonance reaches [`UNBOUNDED_SCALES`] in a few dozen steps, not ~10⁸.
+const ASYMPTOTE_SCALES: f64 = 10.0;
+/// See [`ASYMPTOTE_SCALES`].
+const ASYMPTOTE_TAU: f64 = 1e-3;
+/// See [`ASYMPTOTE_SCALES`].
+const ASYMPTOTE_TURN_DEG: f64 = 1.0;
+
+/// When the start fails (an undamped HB problem is singular exactly at ω = ω_n/k, where the
+/// free vibration at ω_n has the period of harmonic k), the start is retried this fraction of
+/// the range inside it.
+const START_NUDGE: f64 = 1e-9;
+
 /// Corrector iterations per step that the step control aims for (chord iterations are cheap:
 /// one residual and one solve each).
 const TARGET_ITERATIONS: f64 = 6.0;
@@ -251,7 +270,27 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
 
     /// Solves for the first point from `u0` at `p_start`, sets the scales and the tangent
     /// pointing towards `p_end`.
-    pub fn init(&mut self, mut u0: Vec<f64>) -> StepOutcome {
+    pub fn init(&mut self, u0: Vec<f64>) -> StepOutcome {
+        let first = match self.start(u0.clone(), self.p_start) {
+            Ok(node) => node,
+            Err(status) => {
+                // A start on a singular point (e.g. an undamped harmonic at exact resonance,
+                // where the periodic solution is not unique) is retried just inside the range.
+                let p = self.p_start + START_NUDGE * (self.p_end - self.p_start);
+                match self.start(u0, p) {
+                    Ok(node) => node,
+                    Err(_) => return self.finish(status),
+                }
+            }
+        };
+        self.push_point(&first, None);
+        std::mem::swap(&mut self.lu_base, &mut self.lu_new);
+        self.base = Some(first);
+        StepOutcome::Continue
+    }
+
+    /// Newton from `u0` at `p0`, the scales, and the start tangent towards `p_end`.
+    fn start(&mut self, mut u0: Vec<f64>, p0: f64) -> Result<Node, Status> {
         let n = self.n;
         let su = if self.opts.state_scale > 0.0 {
             self.opts.state_scale
@@ -263,15 +302,9 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             max_iterations: 4 * self.opts.max_iterations,
             scale: su,
         };
-        let rep = newton::solve(
-            self.r,
-            &mut u0,
-            self.p_start,
-            &nopts,
-            &mut self.branch.stats,
-        );
+        let rep = newton::solve(self.r, &mut u0, p0, &nopts, &mut self.branch.stats);
         if !rep.converged {
-            return self.finish(Status::start_failed(rep.residual));
+            return Err(Status::start_failed(rep.residual));
         }
         let su = if self.opts.state_scale > 0.0 {
             self.opts.state_scale
@@ -287,17 +320,12 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             self.w[i] = 1.0 / (self.scale[i] * self.scale[i]);
         }
         let mut y = u0;
-        y.push(self.p_start);
+        y.push(p0);
         // Start tangent: bordering row e_p, oriented towards p_end.
         let mut row = vec![0.0; n + 1];
         row[n] = (self.p_end - self.p_start).signum() / self.w[n];
-        let Some(node) = self.evaluate(&y, &row, Which::New, true) else {
-            return self.finish(Status::start_failed(f64::NAN));
-        };
-        self.push_point(&node, None);
-        std::mem::swap(&mut self.lu_base, &mut self.lu_new);
-        self.base = Some(node);
-        StepOutcome::Continue
+        self.evaluate(&y, &row, Which::New, true)
+            .ok_or(Status::start_failed(f64::NAN))
     }
 
     /// Runs `init` then `step` until done; returns the branch.
@@ -629,6 +657,14 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             if finishing {
                 return self.finish(Status::Success);
             }
+            let norm = crate::linalg::norm_inf(&y[..n]) / self.scale[0];
+            if norm > UNBOUNDED_SCALES {
+                return self.finish(Status::Unbounded {
+                    at: y[n],
+                    norm: norm * self.scale[0],
+                    bound: UNBOUNDED_SCALES * self.scale[0],
+                });
+            }
             // Step adaptation on the corrector's work.
             let factor = (TARGET_ITERATIONS / iters.max(1) as f64).clamp(0.5, 1.6);
             let factor = if cos < (0.5 * self.opts.max_turn).to_radians().cos() {
@@ -636,7 +672,15 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             } else {
                 factor
             };
-            self.ds = (self.ds * factor).clamp(self.opts.step_min, self.opts.step_max);
+            let asymptote = norm > ASYMPTOTE_SCALES
+                && self.base.as_ref().map_or(0.0, |b| b.tests.tau_p).abs() < ASYMPTOTE_TAU
+                && cos > ASYMPTOTE_TURN_DEG.to_radians().cos();
+            let step_max = if asymptote {
+                self.opts.step_max.max(0.5 * norm)
+            } else {
+                self.opts.step_max
+            };
+            self.ds = (self.ds * factor).clamp(self.opts.step_min, step_max);
             return StepOutcome::Continue;
         }
     }

@@ -88,6 +88,39 @@ impl HarmonicOptions {
         Ok(())
     }
 
+    /// What one harmonic-balance run of an `ndof`-DOF system with these options needs, from
+    /// the sizes alone (nothing is allocated): see [`HarmonicCost`].
+    pub fn cost(&self, ndof: usize, stability: bool) -> HarmonicCost {
+        let nb = (2 * self.harmonics + 1) as f64;
+        let nd = ndof as f64 * nb;
+        let nt = self.sample_count() as f64;
+        // AFT tables: basis, its derivative, projection and scratch, (2H+1) × N each.
+        let aft = 4.0 * nb * nt * 8.0;
+        // PALC: three bordered (nd+1)² LUs and one Newton LU.
+        let palc = 4.0 * (nd + 1.0) * (nd + 1.0) * 8.0;
+        // Hill: Δ₀, Δ₁, Δ₂ (nd²) and the companion matrix (2nd)² with its eigen workspace
+        // (about three more copies).
+        let hill = if stability {
+            (3.0 + 4.0 * 4.0) * nd * nd * 8.0
+        } else {
+            0.0
+        };
+        // Per point: the LUs (2/3 nd³ each, ~2 per point) and the dense eigenvalues of the
+        // companion matrix (~10 (2nd)³).
+        let flops = 2.0 * (2.0 / 3.0) * nd.powi(3)
+            + if stability {
+                10.0 * (2.0 * nd).powi(3)
+            } else {
+                0.0
+            };
+        HarmonicCost {
+            bytes: aft + palc + hill,
+            aft_bytes: aft,
+            matrix_bytes: palc + hill,
+            flops_per_point: flops,
+        }
+    }
+
     /// The number of AFT samples actually used.
     pub fn sample_count(&self) -> usize {
         if self.samples > 0 {
@@ -95,6 +128,58 @@ impl HarmonicOptions {
         } else {
             (4 * (self.harmonics + 1)).max(64).next_power_of_two()
         }
+    }
+}
+
+/// Largest memory a harmonic-balance run may need by [`HarmonicOptions::cost`] [bytes].
+pub const MAX_BYTES: f64 = 16.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// The work of a harmonic-balance run estimated from its sizes (n DOFs, H harmonics, N AFT
+/// samples): the dense Jacobian is n(2H+1) square and the Hill companion matrix 2n(2H+1), so
+/// memory grows as (nH)² and the time per point as (nH)³ (a 1-DOF Duffing FRF: ~23 s at
+/// H = 50, ~160 s at H = 100 on one core). Callers print it or refuse with it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HarmonicCost {
+    /// Total memory [bytes].
+    pub bytes: f64,
+    /// Of which the AFT tables, 4 (2H+1) N values [bytes].
+    pub aft_bytes: f64,
+    /// Of which the dense Jacobian, bordered LUs and Hill matrices [bytes].
+    pub matrix_bytes: f64,
+    /// Floating-point operations per continuation point (LUs and, with stability, the Hill
+    /// eigenvalues).
+    pub flops_per_point: f64,
+}
+
+impl HarmonicCost {
+    /// A message when the memory passes [`MAX_BYTES`], naming the part that dominates.
+    pub fn refusal(&self, opts: &HarmonicOptions, ndof: usize) -> Option<String> {
+        if self.bytes <= MAX_BYTES {
+            return None;
+        }
+        let gb = |b: f64| b / (1024.0 * 1024.0 * 1024.0);
+        let what = if self.aft_bytes >= self.matrix_bytes {
+            format!(
+                "the AFT tables ({} harmonics × {} samples)",
+                opts.harmonics,
+                opts.sample_count()
+            )
+        } else {
+            format!(
+                "the dense HB Jacobian and Hill matrices ({} DOFs × {} harmonics, {} unknowns)",
+                ndof,
+                opts.harmonics,
+                ndof * (2 * opts.harmonics + 1)
+            )
+        };
+        Some(format!(
+            "harmonics = {} with samples = {} on {ndof} DOFs needs ~{:.1} GiB, mostly for {what}; \
+             expected at most {:.0} GiB (fewer harmonics or samples)",
+            opts.harmonics,
+            opts.sample_count(),
+            gb(self.bytes),
+            gb(MAX_BYTES)
+        ))
     }
 }
 
@@ -293,8 +378,36 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         self.add_forcing(&mut f, -1.0);
         let mut lu = crate::linalg::Lu::new(nd);
         lu.factor(a.as_ref());
+        let rhs = f.clone();
         lu.solve_in_place(&mut f);
-        f
+        if f.iter().all(|v| v.is_finite()) {
+            return f;
+        }
+        // Λ(w) is singular: without damping, a harmonic k with k w on a natural frequency
+        // (the second harmonic of ω = ω_n/2, at the start of an undamped FRF from 0.5 ω_n)
+        // has a zero block. Λ is block diagonal by harmonic, so solve block by block: an
+        // unforced block's response is zero whether or not it is singular.
+        self.blockwise_linear_solve(a.as_ref(), &rhs)
+    }
+
+    /// Solves Λ x = f harmonic block by block (Λ from [`Self::linear_into`]), leaving the
+    /// blocks with no forcing at zero.
+    fn blockwise_linear_solve(&self, a: faer::MatRef<'_, f64>, f: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut x = vec![0.0; f.len()];
+        let blocks = std::iter::once((0, n)).chain((1..=self.h).map(|k| ((2 * k - 1) * n, 2 * n)));
+        for (start, size) in blocks {
+            let rhs = &f[start..start + size];
+            if rhs.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            let mut lu = crate::linalg::Lu::new(size);
+            lu.factor(a.submatrix(start, start, size, size));
+            let mut b = rhs.to_vec();
+            lu.solve_in_place(&mut b);
+            x[start..start + size].copy_from_slice(&b);
+        }
+        x
     }
 
     /// Adds `sign` × the forcing coefficients to `out`.
@@ -636,3 +749,35 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
 }
 
 use faer::reborrow::ReborrowMut;
+
+#[cfg(test)]
+mod cost_tests {
+    use super::{HarmonicOptions, MAX_BYTES};
+
+    /// The estimate from sizes alone: `harmonics = 1000, samples = 2²⁰` (killed for memory at
+    /// 24 GB before) is over the limit and dominated by the AFT tables, 4 · 2001 · 2²⁰ · 8 B
+    /// = 63.2 GiB exactly; the default H = 7 is a few hundred kB; the time per point of a
+    /// 1-DOF Duffing grows as H³ (H = 100 vs 50: 8× within 2 %, the lower-order LU terms).
+    #[test]
+    fn cost_from_sizes() {
+        let big = HarmonicOptions {
+            harmonics: 1000,
+            samples: 1 << 20,
+            subharmonic: 1,
+        };
+        let c = big.cost(1, true);
+        assert_eq!(c.aft_bytes, 4.0 * 2001.0 * (1u64 << 20) as f64 * 8.0);
+        assert!(c.bytes > MAX_BYTES && c.refusal(&big, 1).unwrap().contains("AFT tables"));
+        let small = HarmonicOptions::default().cost(1, true);
+        assert!(small.bytes < 1e6 && small.refusal(&HarmonicOptions::default(), 1).is_none());
+        let at = |h: usize| {
+            HarmonicOptions {
+                harmonics: h,
+                ..Default::default()
+            }
+            .cost(1, true)
+            .flops_per_point
+        };
+        assert!((at(100) / at(50) / 8.0 - 1.0).abs() < 0.02);
+    }
+}
