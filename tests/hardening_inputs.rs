@@ -160,3 +160,280 @@ fn ross_files_with_nan_or_short_tables_are_refused_in_the_ross_file() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Runs `study` (text) and returns the exit code and the JSON result of analysis `name`.
+fn run_study(study: &str, name: &str) -> (Option<i32>, serde_json::Value) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(&file, study).unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out);
+    let text = std::fs::read_to_string(out.join(format!("{name}.json")))
+        .unwrap_or_else(|e| panic!("{name}.json: {e}; {err}"));
+    (code, serde_json::from_str(&text).unwrap())
+}
+
+/// An undamped Duffing m x'' + k x + γ x³ = F cos ωt (m = 1, k = 1, F = 0.2) with the
+/// analyses `analyses` (TOML text).
+fn undamped(cubic: f64, analyses: &str) -> String {
+    format!(
+        "name = \"u\"\n[model]\nkind = \"duffing\"\ndamping = 0.0\nstiffness = 1.0\n\
+         cubic = {cubic}\nforce = 0.2\n{analyses}"
+    )
+}
+
+/// (parameter, c₁) of every point of an H = 1 response curve (coefficients [c₀, c₁, s₁]).
+fn first_harmonic(curve: &serde_json::Value) -> Vec<(f64, f64, f64)> {
+    curve["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let c = p["coefficients"].as_array().unwrap();
+            (
+                p["parameter"].as_f64().unwrap(),
+                c[1].as_f64().unwrap(),
+                c[2].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// The undamped linear oscillator x'' + x = 0.2 cos ωt, H = 1: its HB response is exactly
+/// c₁ = F/(k − mω²), s₁ = 0. From below the resonance the branch climbs the asymptote at ω = 1
+/// and ends `unbounded` (exit 1) just below ω = 1 with every point kept — before the fix it
+/// spent its 5000 steps creeping up the asymptote (`max_steps` at a ≈ 100). From above (ω from
+/// 1.2 to 2.5) it is the out-of-phase branch c₁ < 0 and succeeds.
+///
+/// Tolerances: the chord corrector stops when its step is below `tolerance` × the response
+/// scale (0.42 here), leaving an error of that order, so the closed-form comparisons ask for
+/// `tolerance = 1e-12` and hold to 1e-10 relative (with the default 1e-10 the error reaches
+/// 1.3e-10 of c₁ ≈ 7.5); below the resonance that run stops at ω = 0.9999, as a tolerance
+/// fixed in units of the scale cannot be met once c₁ is 10⁴ scales (rounding of the
+/// residual). The run to the asymptote uses the defaults and is held to 1e-9 where
+/// |1 − ω²| > 0.05: nearer the pole a point within tolerance in the scaled arclength metric
+/// (p to 2e-10) is far off in c₁ at fixed ω (dc₁/dω = 2ωF/(1 − ω²)² ≈ 2000 at c₁ = 14).
+#[test]
+fn undamped_linear_response_matches_the_closed_form_and_ends_at_the_asymptote() {
+    let frf = |from: f64, to: f64, tolerance: f64| {
+        format!(
+            "[[analysis]]\nname = \"frf\"\nkind = \"frf\"\nharmonics = 1\n\
+             omega = [{from}, {to}]\ncontinuation = {{ tolerance = {tolerance:e} }}\n"
+        )
+    };
+    let check = |curve: &serde_json::Value, rel: f64, gap: f64| {
+        for &(w, c1, s1) in &first_harmonic(curve) {
+            let exact = 0.2 / (1.0 - w * w);
+            if (1.0 - w * w).abs() < gap {
+                continue;
+            }
+            assert!(
+                ((c1 - exact) / exact).abs() < rel,
+                "ω = {w}: {c1} vs {exact}"
+            );
+            assert!(s1.abs() <= rel * exact.abs(), "ω = {w}: s₁ = {s1}");
+        }
+    };
+    let (code, below) = run_study(&undamped(0.0, &frf(0.5, 2.5, 1e-10)), "frf");
+    assert_eq!(code, Some(1));
+    assert_eq!(below["status"]["kind"], "unbounded", "{}", below["status"]);
+    let at = below["status"]["at"].as_f64().unwrap();
+    assert!(at < 1.0 && 1.0 - at < 1e-5, "ended at ω = {at}");
+    let pts = first_harmonic(&below);
+    assert!(pts.len() > 10 && pts.len() < 1000, "{} points", pts.len());
+    assert!(pts.last().unwrap().1 > 1e5);
+    check(&below, 1e-9, 0.05);
+    let (code, tight) = run_study(&undamped(0.0, &frf(0.5, 0.9999, 1e-12)), "frf");
+    assert_eq!(code, Some(0), "{}", tight["status"]);
+    check(&tight, 1e-10, 0.0);
+    let (code, above) = run_study(&undamped(0.0, &frf(1.2, 2.5, 1e-12)), "frf");
+    assert_eq!(code, Some(0), "{}", above["status"]);
+    assert!(first_harmonic(&above).iter().all(|p| p.1 < 0.0));
+    check(&above, 1e-10, 0.0);
+}
+
+/// The undamped Duffing with H = 1 satisfies (k − mω²) a + ¾ γ a³ = F exactly (the H = 1
+/// balance of x'' + x + 0.5 x³ = 0.2 cos ωt). The FRF from ω = 0.5 follows the in-phase
+/// branch past ω = 1, bent over along the backbone, to ω = 2.5; the force continuation at
+/// ω = 1.4 follows the out-of-phase branch a < 0 up to its fold at F = (2/3) κ s (κ = mω² − k,
+/// s = √(4κ/9γ), where dF/da = 0) and back down the middle branch. Both were `start_failed`
+/// with H = 7 (ω = 0.5 puts the second harmonic on ω_n: a zero block in the linear guess).
+/// Tolerances: the balance to 1e-10 of F (corrector tolerance 1e-10 of the response scale,
+/// scale ~ 1); the fold's F to 1e-8 (located to 1e-9 in scaled arclength, F quadratic in the
+/// arclength there, so far better in practice).
+#[test]
+fn undamped_duffing_matches_its_first_harmonic_closed_form_past_the_fold() {
+    let gamma = 0.5;
+    let analyses =
+        "[[analysis]]\nname = \"frf\"\nkind = \"frf\"\nharmonics = 1\nomega = [0.5, 2.5]\n\
+                    [[analysis]]\nname = \"force\"\nkind = \"continuation\"\nharmonics = 1\n\
+                    parameter = \"force\"\nomega = 1.4\nrange = [0.01, 1.5]\n";
+    let (code, frf) = run_study(&undamped(gamma, analyses), "frf");
+    assert_eq!(code, Some(0), "{}", frf["status"]);
+    let pts = first_harmonic(&frf);
+    assert!(pts.iter().any(|p| p.0 > 2.4) && pts.iter().all(|p| p.1 > 0.0));
+    for &(w, a, _) in &pts {
+        let balance = (1.0 - w * w) * a + 0.75 * gamma * a.powi(3) - 0.2;
+        assert!(
+            balance.abs() < 1e-10 * 0.2,
+            "ω = {w}: a = {a}, balance {balance}"
+        );
+    }
+    let (_, force) = run_study(&undamped(gamma, analyses), "force");
+    assert_eq!(force["status"]["kind"], "success", "{}", force["status"]);
+    let w: f64 = 1.4;
+    for &(f, a, _) in &first_harmonic(&force) {
+        let balance = (1.0 - w * w) * a + 0.75 * gamma * a.powi(3) - f;
+        assert!(
+            balance.abs() < 1e-10 * f.abs().max(0.2),
+            "F = {f}: a = {a}, balance {balance}"
+        );
+    }
+    let kappa = w * w - 1.0;
+    let s = (4.0 * kappa / (9.0 * gamma)).sqrt();
+    let fold = 2.0 / 3.0 * kappa * s;
+    let events = force["events"].as_array().unwrap();
+    let folds: Vec<f64> = events
+        .iter()
+        .filter(|e| e["kind"] == "fold")
+        .map(|e| e["parameter"].as_f64().unwrap())
+        .collect();
+    assert_eq!(folds.len(), 1, "{events:?}");
+    assert!(
+        (folds[0] - fold).abs() < 1e-8,
+        "fold at F = {} vs {fold}",
+        folds[0]
+    );
+    let past = first_harmonic(&force);
+    assert!(
+        past.last().unwrap().1 < -s,
+        "the middle branch beyond the fold: {:?}",
+        past.last()
+    );
+}
+
+/// Conservative forced responses start, with the default H = 7 from ω = 0.5 = ω_n/2: the
+/// undamped linear oscillator (ending `unbounded` at ω = 1), the undamped Duffing of
+/// studies/duffing_frf.toml with damping = 0 (success), and an oscillator whose only damping
+/// is a quadratic damper (success). All three ended `start_failed` at the first ω.
+#[test]
+fn undamped_responses_start_with_several_harmonics() {
+    let frf = "[[analysis]]\nname = \"frf\"\nkind = \"frf\"\nomega = [0.5, 2.5]\n";
+    let (_, lin) = run_study(&undamped(0.0, frf), "frf");
+    assert_eq!(lin["status"]["kind"], "unbounded", "{}", lin["status"]);
+    let (code, duff) = run_study(&undamped(0.5, frf), "frf");
+    assert_eq!(code, Some(0), "{}", duff["status"]);
+    let quadratic = format!(
+        "name = \"q\"\n[model]\nkind = \"mechanical\"\nmass = [[1.0]]\nstiffness = [[1.0]]\n\
+         forcing.amplitude = [0.2]\n\
+         nonlinear = [ {{ kind = \"quadratic_damper\", dof = 0, coefficient = 0.05 }} ]\n{frf}"
+    );
+    let (code, q) = run_study(&quadratic, "frf");
+    assert_eq!(code, Some(0), "{}", q["status"]);
+    let first = first_harmonic(&q)[0];
+    assert_eq!(first.0, 0.5);
+}
+
+/// Values that made the work unbounded (runs that never finished, or were killed at 24 GB)
+/// are refused at their key with the limit and, for costs, the estimate. Each case ran for
+/// more than 20 s before (a time-out, or a kill for memory); the limits are far beyond real
+/// machines (README: key tables): bearing |k| ≤ 1e15 N/m, |c| ≤ 1e10 N·s/m, speeds ≤ 1e6
+/// rad/s, a Duffing mass ≥ 1e-20 kg, ≤ 1e7 cycles of the fastest motion per time-domain
+/// analysis, ≤ 16 GiB of estimated harmonic-balance memory. A mass of 1e-12 kg with
+/// c = 0.05 is refused by the cost (its damping rate c/m = 5e10 1/s sets the explicit step),
+/// not by the mass floor.
+#[test]
+fn unbounded_work_is_refused_at_its_key() {
+    let rotor = |bearing: &str, analysis: &str| {
+        format!(
+            "name = \"r\"\n[model]\nkind = \"rotor\"\n\
+             material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
+             shaft = [ {{ length = 1.5, outer_diameter = 0.05, elements = 12 }} ]\n\
+             bearings = [ {bearing}, {{ node = 12, kxx = 1e6, kyy = 1e6 }} ]\n\
+             [[analysis]]\nname = \"a\"\n{analysis}\n"
+        )
+    };
+    let modal = "kind = \"modal\"\nspeed = 100.0";
+    let duffing = |mass: &str, analysis: &str| {
+        format!(
+            "name = \"d\"\n[model]\nkind = \"duffing\"\n{mass}damping = 0.05\nstiffness = 1.0\n\
+             cubic = 0.5\nforce = 0.2\n[[analysis]]\nname = \"a\"\n{analysis}\n"
+        )
+    };
+    let series = |horizon: &str| {
+        duffing(
+            "",
+            &format!("kind = \"time_series\"\nomega = 1.0\n{horizon}"),
+        )
+    };
+    let cases = vec![
+        (
+            rotor("{ node = 0, kxx = 1e308, kyy = 1e6 }", modal),
+            "6:32".to_string(),
+            "expected |kxx| ≤ 1e15 N/m",
+        ),
+        (
+            rotor("{ node = 0, kxx = 1e6, kyy = 1e6, cyy = 1e308 }", modal),
+            "6:54".to_string(),
+            "expected |cyy| ≤ 1e10 N·s/m",
+        ),
+        (
+            rotor(
+                "{ node = 0, speed = [0.0, 100.0], kxx = [1e6, 1e308], kyy = 1e6 }",
+                modal,
+            ),
+            "6:60".to_string(),
+            "expected |kxx| ≤ 1e15 N/m",
+        ),
+        (
+            rotor(
+                "{ node = 0, kxx = 1e6, kyy = 1e6 }",
+                "kind = \"modal\"\nspeed = 1e308",
+            ),
+            "10:9".to_string(),
+            "expected a speed ≥ 0 and ≤ 1e6",
+        ),
+        (
+            rotor(
+                "{ node = 0, kxx = 1e6, kyy = 1e6 }",
+                "kind = \"campbell\"\nspeed = [0.0, 1e308]",
+            ),
+            "10:15".to_string(),
+            "expected a speed ≤ 1e6 rad/s",
+        ),
+        (
+            duffing("mass = 1e-308\n", "kind = \"frf\"\nomega = [0.5, 2.5]"),
+            "4:8".to_string(),
+            "expected a mass ≥ 1e-20 kg",
+        ),
+        (
+            series("periods = 1e308"),
+            "12:11".to_string(),
+            "expected at most 1e7 cycles",
+        ),
+        (
+            series("duration = 1e308"),
+            "12:12".to_string(),
+            "expected at most 1e7 cycles",
+        ),
+        (
+            series("transient_periods = 9223372036854775807"),
+            "12:21".to_string(),
+            "~9.2e18 cycles",
+        ),
+        (
+            duffing("mass = 1e-12\n", "kind = \"time_series\"\nomega = 1.0"),
+            "9:1".to_string(),
+            "ω ≈ 5.000e10 rad/s",
+        ),
+        (
+            duffing(
+                "",
+                "kind = \"frf\"\nomega = [0.5, 2.5]\nharmonics = 1000\nsamples = 1048576",
+            ),
+            "13:11".to_string(),
+            "needs ~63.2 GiB, mostly for the AFT tables",
+        ),
+    ];
+    support::assert_rejected(&cases);
+}

@@ -149,6 +149,9 @@ fn validate_name(src: &Source<'_>, name: &str, at: &[Seg], what: &str) -> Result
     }
 }
 
+/// Smallest Duffing `mass` [kg] (10⁻²⁰ kg: below any resonator; 1e-308 ran forever).
+pub const MIN_MASS: f64 = 1e-20;
+
 /// A finite number, or an error at `at`.
 pub(super) fn finite(src: &Source<'_>, v: f64, at: &[Seg]) -> Result<(), StudyError> {
     if v.is_finite() {
@@ -240,8 +243,15 @@ fn build_matrix_model(src: &Source<'_>, spec: &ModelSpec) -> Result<MechanicalMo
             ] {
                 finite(src, v, &path!["model", k])?;
             }
-            if d.mass <= 0.0 {
-                return Err(src.at(&path!["model", "mass"], "expected a mass > 0 [kg]"));
+            if d.mass < MIN_MASS {
+                return Err(src.at(
+                    &path!["model", "mass"],
+                    format!(
+                        "expected a mass ≥ {MIN_MASS:e} kg (a lighter one puts √(k/m) beyond \
+                         any time step or Hill matrix), found {:e}",
+                        d.mass
+                    ),
+                ));
             }
             Ok(duffing(d.mass, d.damping, d.stiffness, d.cubic, d.force))
         }
@@ -389,6 +399,15 @@ fn validate_analysis(
     let at = |k: &str| path!["analysis", i, k];
     let hb = a.harmonic();
     hb.validate().map_err(|(k, m)| src.at(&at(k), m))?;
+    let cost = hb.cost(n, a.common.continuation.stability);
+    if let Some(m) = cost.refusal(&hb, n) {
+        let key = if cost.aft_bytes >= cost.matrix_bytes && a.common.samples > 0 {
+            "samples"
+        } else {
+            "harmonics"
+        };
+        return Err(src.at(&at(key), m));
+    }
     a.common
         .continuation
         .validate()

@@ -152,10 +152,62 @@ pub fn horizon(
             "this analysis records a number of section points (`points`), not a span".into(),
         ));
     }
+    let (cycles, omega) = horizon_cycles(d, transient + duration);
+    if cycles > MAX_CYCLES {
+        let key = [
+            (h.transient_periods, "transient_periods"),
+            (h.transient_time, "transient_time"),
+            (h.periods, "periods"),
+            (h.duration, "duration"),
+        ]
+        .into_iter()
+        .filter_map(|(v, k)| v.map(|v| (v, k)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or(Vec::new(), |(_, k)| vec![Seg::from(k)]);
+        return Err((
+            key,
+            format!(
+                "integrating {:.3e} s (transient and span) is ~{cycles:.1e} cycles of the fastest motion \
+                 (ω ≈ {omega:.3e} rad/s), ~{:.0e} time steps; expected at most {MAX_CYCLES:.0e} \
+                 cycles (a shorter transient or span)",
+                transient + duration,
+                cycles * STEPS_PER_CYCLE
+            ),
+        ));
+    }
     Ok(Horizon {
         transient,
         duration,
     })
+}
+
+/// Largest number of cycles of a model's fastest motion one time-domain analysis integrates
+/// (~2·10⁸ Dormand–Prince steps, tens of minutes; `periods = 1e308` ran forever).
+pub const MAX_CYCLES: f64 = 1e7;
+/// Dormand–Prince steps per cycle at the default tolerances, for the message's estimate.
+const STEPS_PER_CYCLE: f64 = 20.0;
+
+/// Cycles of the fastest motion in `span` seconds and that frequency [rad/s]: the forcing
+/// frequency, and for matrix models the largest √(Σⱼ|K_ij|/M_ii) and |C_ii|/M_ii (Gershgorin
+/// bounds of the stiffness and damping rates); 1 rad/s for unforced models of other kinds.
+fn horizon_cycles(d: &Dynamics, span: f64) -> (f64, f64) {
+    let mut omega = d
+        .forcing_period()
+        .map_or(0.0, |t| 2.0 * std::f64::consts::PI / t);
+    if let Dynamics::Matrix(m) = d {
+        use crate::system::SecondOrderSystem;
+        let sys = m.system();
+        let (mm, k, c) = (sys.mass(), sys.stiffness(), sys.damping());
+        for i in 0..mm.nrows() {
+            let mi = mm[(i, i)].abs();
+            let row: f64 = (0..k.ncols()).map(|j| k[(i, j)].abs()).sum();
+            omega = omega.max((row / mi).sqrt()).max(c[(i, i)].abs() / mi);
+        }
+    }
+    if omega.is_nan() || omega <= 0.0 {
+        omega = 1.0;
+    }
+    (span * omega / (2.0 * std::f64::consts::PI), omega)
 }
 
 /// Resolves the section: the given one, or stroboscopic when forced (`None` when autonomous).

@@ -202,6 +202,16 @@ pub struct BearingSpec {
     pub czz: Option<CoefficientSpec>,
 }
 
+/// Largest bearing stiffness |k| [N/m] (a rigid support is ~1e12; at 1e25 the lowest modes
+/// of a steel rotor are lost in rounding, and 1e308 never finished).
+pub const MAX_BEARING_STIFFNESS: f64 = 1e15;
+/// Largest bearing damping |c| [N·s/m] (squeeze films are ~1e4–1e6; at 1e12 the modes are
+/// lost, and 1e308 never finished).
+pub const MAX_BEARING_DAMPING: f64 = 1e10;
+/// Largest spin speed [rad/s] of a rotor analysis (~10⁷ rev/min, 100× the fastest
+/// ultracentrifuge; 1e308 never finished).
+pub const MAX_SPEED: f64 = 1e6;
+
 pub(super) fn positive(src: &Source<'_>, v: f64, at: &[Seg], what: &str) -> Result<(), StudyError> {
     finite(src, v, at)?;
     if v > 0.0 {
@@ -550,10 +560,28 @@ fn bearing(
         }
     }
     let coef = |key: &str, c: &Option<CoefficientSpec>| -> Result<Coefficient, StudyError> {
+        let bounded = |v: f64, at: &[Seg]| -> Result<(), StudyError> {
+            finite(src, v, at)?;
+            let (max, unit) = if key.starts_with('k') {
+                (MAX_BEARING_STIFFNESS, "N/m")
+            } else {
+                (MAX_BEARING_DAMPING, "N·s/m")
+            };
+            if v.abs() > max {
+                return Err(src.at(
+                    at,
+                    format!(
+                        "expected |{key}| ≤ {max:e} {unit} (beyond any bearing; the modes are \
+                         lost in rounding above it), found {v:e}"
+                    ),
+                ));
+            }
+            Ok(())
+        };
         match c {
             None => Ok(Coefficient::Constant(0.0)),
             Some(CoefficientSpec::Constant(v)) => {
-                finite(src, *v, &at(key))?;
+                bounded(*v, &at(key))?;
                 Ok(Coefficient::Constant(*v))
             }
             Some(CoefficientSpec::Table(v)) => {
@@ -568,7 +596,7 @@ fn bearing(
                     ));
                 }
                 for (k, &x) in v.iter().enumerate() {
-                    finite(src, x, &path!["model", "bearings", i, key, k])?;
+                    bounded(x, &path!["model", "bearings", i, key, k])?;
                 }
                 Ok(Coefficient::Table(v.clone()))
             }

@@ -4,7 +4,7 @@
 
 use super::error::{Source, StudyError};
 use super::resolve::finite;
-use super::rotor::{node_exists, positive, RotorModel};
+use super::rotor::{node_exists, positive, RotorModel, MAX_SPEED};
 use crate::path;
 use serde::Deserialize;
 
@@ -151,6 +151,12 @@ pub struct UnbalanceSpec {
 fn speed_range(src: &Source<'_>, i: usize, r: &[f64; 2]) -> Result<(), StudyError> {
     finite(src, r[0], &path!["analysis", i, "speed", 0])?;
     finite(src, r[1], &path!["analysis", i, "speed", 1])?;
+    if r[1] > MAX_SPEED {
+        return Err(src.at(
+            &path!["analysis", i, "speed", 1],
+            format!("expected a speed ≤ {MAX_SPEED:e} rad/s, found {:e}", r[1]),
+        ));
+    }
     if !(r[0] >= 0.0 && r[1] > r[0]) {
         return Err(src.at(
             &path!["analysis", i, "speed"],
@@ -200,10 +206,13 @@ pub fn validate(
     match a {
         RotorAnalysis::Modal(m) => {
             finite(src, m.speed, &path!["analysis", i, "speed"])?;
-            if m.speed < 0.0 {
+            if !(0.0..=MAX_SPEED).contains(&m.speed) {
                 return Err(src.at(
                     &path!["analysis", i, "speed"],
-                    "expected a speed ≥ 0 [rad/s]",
+                    format!(
+                        "expected a speed ≥ 0 and ≤ {MAX_SPEED:e} [rad/s], found {}",
+                        m.speed
+                    ),
                 ));
             }
             count(src, i, "modes", m.modes, 1, max_modes)
