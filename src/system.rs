@@ -356,6 +356,10 @@ pub enum Status {
     /// (the step resolves nothing and amplifies; a smaller `fixed_step` or error control is
     /// needed). The trajectory up to `at` is kept.
     UnstableStep { at: f64 },
+    /// The branch went to infinity: the largest unknown |u_i| grew past `bound` (10⁶ × the
+    /// response scale of the arclength metric) at parameter `at`, as on the asymptote of an
+    /// undamped linear resonance; `norm` is that largest |u_i|. The points before are kept.
+    Unbounded { at: f64, norm: f64, bound: f64 },
 }
 
 impl Status {
@@ -382,6 +386,7 @@ impl Status {
             Status::SectionNotCrossed { .. } => "section_not_crossed",
             Status::Interrupted { .. } => "interrupted",
             Status::UnstableStep { .. } => "unstable_step",
+            Status::Unbounded { .. } => "unbounded",
         }
     }
 }

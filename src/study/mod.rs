@@ -2,6 +2,7 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod fixed;
 pub mod output;
 mod replot;
 pub mod resolve;

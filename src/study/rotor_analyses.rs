@@ -4,7 +4,7 @@
 
 use super::error::{Source, StudyError};
 use super::resolve::finite;
-use super::rotor::{node_exists, positive, RotorModel};
+use super::rotor::{node_exists, positive, RotorModel, MAX_SPEED};
 use crate::path;
 use serde::Deserialize;
 
@@ -47,11 +47,13 @@ fn twenty_one() -> usize {
 #[serde(deny_unknown_fields)]
 pub struct StabilityMapSpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 31).
     #[serde(default = "thirty_one")]
     pub points: usize,
     /// [from, to] uniform axial force [N], tension positive (replaces the sections' own).
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub axial_force: [f64; 2],
     /// Axial forces sampled (default 21).
     #[serde(default = "twenty_one")]
@@ -88,6 +90,7 @@ pub struct ModalSpec {
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled, evenly spaced (default 31).
     #[serde(default = "thirty_one")]
@@ -105,6 +108,7 @@ pub struct SweepSpec {
 #[serde(deny_unknown_fields)]
 pub struct StabilitySpec {
     /// [from, to] spin speed [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 31).
     #[serde(default = "thirty_one")]
@@ -132,6 +136,7 @@ pub struct UnbalanceItem {
 #[serde(deny_unknown_fields)]
 pub struct UnbalanceSpec {
     /// [from, to] spin speed = excitation frequency [rad/s], 0 ≤ from < to.
+    #[serde(deserialize_with = "super::fixed::exact")]
     pub speed: [f64; 2],
     /// Speeds sampled (default 301).
     #[serde(default = "three_hundred_one")]
@@ -146,6 +151,12 @@ pub struct UnbalanceSpec {
 fn speed_range(src: &Source<'_>, i: usize, r: &[f64; 2]) -> Result<(), StudyError> {
     finite(src, r[0], &path!["analysis", i, "speed", 0])?;
     finite(src, r[1], &path!["analysis", i, "speed", 1])?;
+    if r[1] > MAX_SPEED {
+        return Err(src.at(
+            &path!["analysis", i, "speed", 1],
+            format!("expected a speed ≤ {MAX_SPEED:e} rad/s, found {:e}", r[1]),
+        ));
+    }
     if !(r[0] >= 0.0 && r[1] > r[0]) {
         return Err(src.at(
             &path!["analysis", i, "speed"],
@@ -195,10 +206,13 @@ pub fn validate(
     match a {
         RotorAnalysis::Modal(m) => {
             finite(src, m.speed, &path!["analysis", i, "speed"])?;
-            if m.speed < 0.0 {
+            if !(0.0..=MAX_SPEED).contains(&m.speed) {
                 return Err(src.at(
                     &path!["analysis", i, "speed"],
-                    "expected a speed ≥ 0 [rad/s]",
+                    format!(
+                        "expected a speed ≥ 0 and ≤ {MAX_SPEED:e} [rad/s], found {}",
+                        m.speed
+                    ),
                 ));
             }
             count(src, i, "modes", m.modes, 1, max_modes)
