@@ -202,44 +202,39 @@ impl Consistent for ResponseCurve {
                     "one per DOF",
                 )?;
             }
-            if let Some(e) = p.event {
-                index(&path("event"), e, self.events.len(), "events")?;
-            }
         }
-        for (k, e) in self.events.iter().enumerate() {
-            index(
-                &format!("events[{k}].point"),
-                e.point,
-                self.points.len(),
-                "points",
-            )?;
-        }
-        Ok(())
+        cross_indices(
+            self.points.iter().map(|p| p.event),
+            self.events.iter().map(|e| e.point),
+        )
     }
 }
 
 impl Consistent for FoldCurve {
     fn consistent(&self) -> Result<(), String> {
-        for (k, p) in self.points.iter().enumerate() {
-            if let Some(e) = p.event {
-                index(
-                    &format!("points[{k}].event"),
-                    e,
-                    self.events.len(),
-                    "events",
-                )?;
-            }
-        }
-        for (k, e) in self.events.iter().enumerate() {
-            index(
-                &format!("events[{k}].point"),
-                e.point,
-                self.points.len(),
-                "points",
-            )?;
-        }
-        Ok(())
+        cross_indices(
+            self.points.iter().map(|p| p.event),
+            self.events.iter().map(|e| e.point),
+        )
     }
+}
+
+/// Points name their event (`points[k].event`) and events their point (`events[k].point`):
+/// both indices in range.
+fn cross_indices(
+    point_events: impl ExactSizeIterator<Item = Option<usize>>,
+    event_points: impl ExactSizeIterator<Item = usize>,
+) -> Result<(), String> {
+    let (points, events) = (point_events.len(), event_points.len());
+    for (k, e) in point_events.enumerate() {
+        if let Some(e) = e {
+            index(&format!("points[{k}].event"), e, events, "events")?;
+        }
+    }
+    for (k, p) in event_points.enumerate() {
+        index(&format!("events[{k}].point"), p, points, "points")?;
+    }
+    Ok(())
 }
 
 impl Consistent for Diagram {
