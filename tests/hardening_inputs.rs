@@ -148,17 +148,7 @@ fn ross_files_with_nan_or_short_tables_are_refused_in_the_ross_file() {
         }
     }
     let (_tmp, study, _) = ross_case(1628, "kxx = 114058356.52767764");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .arg("check")
-        .arg(&study)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    support::assert_checks(&study);
 }
 
 /// Runs `study` (text) and returns the exit code and the JSON result of analysis `name`.

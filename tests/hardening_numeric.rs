@@ -114,17 +114,7 @@ fn checking_a_20000_element_rotor_succeeds() {
         "big.toml",
         &long_shaft(20_000, "kind = \"modal\"\nspeed = 0.0\n"),
     );
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .arg("check")
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    support::assert_checks(&file);
 }
 
 /// Item 2. Shooting (and the period-doubling cascade, which shares its checks) continued in ω

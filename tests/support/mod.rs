@@ -77,9 +77,15 @@ pub fn assert_accepted(good: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("good.toml");
     std::fs::write(&file, good).unwrap();
+    assert_checks(&file);
+}
+
+/// `whirl check FILE` accepts the study file (exit 0).
+#[allow(dead_code)]
+pub fn assert_checks(file: &std::path::Path) {
     let out = Command::new(env!("CARGO_BIN_EXE_whirl"))
         .arg("check")
-        .arg(&file)
+        .arg(file)
         .output()
         .unwrap();
     assert_eq!(
