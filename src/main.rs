@@ -147,6 +147,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
             };
             stop_on_sigint();
+            for note in whirl::study::cost_notes(&s, only.as_deref()) {
+                eprintln!("{note}");
+            }
             let mut bars = |name: &str| -> Box<dyn Observer> {
                 let bar = indicatif::ProgressBar::with_draw_target(
                     Some(1000),

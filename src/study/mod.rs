@@ -20,7 +20,7 @@ pub use error::StudyError;
 pub use output::{OutputDir, OutputError};
 pub use replot::replot;
 pub use resolve::{load, resolve, resolve_in, Study};
-pub use run::{run, Summary};
+pub use run::{cost_notes, run, Summary};
 
 /// One line per model kind, analysis kind and nonlinear element kind, for `whirl list`.
 pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {

@@ -214,6 +214,39 @@ pub fn run(
     Ok(this_run)
 }
 
+/// Floating-point work per continuation point above which [`cost_notes`] speaks [flop]
+/// (about a tenth of a second on one core).
+const NOTABLE_FLOPS: f64 = 1e8;
+
+/// One line per harmonic-balance analysis of `study` (or only `only`) whose estimated work per
+/// continuation point is notable: the dense Hill form grows as (nH)³, so a user sees the cost
+/// before waiting for it (the CLI prints these on stderr).
+pub fn cost_notes(study: &Study, only: Option<&str>) -> Vec<String> {
+    let Some(model) = study.model.matrix() else {
+        return Vec::new();
+    };
+    study
+        .analyses
+        .iter()
+        .filter(|a| a.is_harmonic() && only.is_none_or(|o| o == a.name()))
+        .filter_map(|a| {
+            let h = a.harmonic();
+            let cost = h.cost(model.ndof(), a.common.continuation.stability);
+            (cost.flops_per_point > NOTABLE_FLOPS).then(|| {
+                format!(
+                    "note: {}: {} harmonics on {} DOFs: ~{:.1} GFLOP and {:.0} MB per \
+                     continuation point (dense Jacobian and Hill matrices grow as (n·H)³)",
+                    a.name(),
+                    h.harmonics,
+                    model.ndof(),
+                    cost.flops_per_point / 1e9,
+                    cost.bytes / 1e6
+                )
+            })
+        })
+        .collect()
+}
+
 /// The summary an earlier run of study `name` left in `dir`, if it is one.
 fn earlier_summary(dir: &OutputDir, name: &str) -> Option<Summary> {
     let text = std::fs::read_to_string(dir.path().join("summary.json")).ok()?;
