@@ -78,6 +78,24 @@ impl SecondOrderSystem for Jeffcott {
     }
 }
 
+/// The HB response with `h` harmonics continued in ω from 0.5 to `to` [rad/s].
+fn frf(h: usize, to: f64) -> whirl::harmonic::response::ResponseCurve {
+    continue_response(
+        Jeffcott::new(),
+        &HarmonicOptions {
+            harmonics: h,
+            ..Default::default()
+        },
+        &ContinuationOptions::default(),
+        ParamId::omega(),
+        0.5,
+        to,
+        0.0,
+        0,
+        &mut Silent,
+    )
+}
+
 /// G(u, ω) = u [(k − mω² + γu)² + (cω)²] − F², u = r².
 fn g(u: f64, w: f64) -> f64 {
     let s = K - M * w * w + GAMMA * u;
@@ -93,24 +111,11 @@ fn g_u(u: f64, w: f64) -> f64 {
 /// Every point of the HB branch (H = 3) is the exact circle: its radius satisfies the cubic to
 /// 1e-9 of F² (the corrector's tolerance; observed 4.9e-10), the other harmonics vanish to 1e-10 of r, y lags x by a quarter
 /// period, and the plotted amplitude is r. The two located folds equal the double roots of
-/// the cubic to 1e-6 (the event accuracy; observed ~1e-9).
+/// the cubic to 1e-6 (the event accuracy; observed 7e-14).
 #[test]
 fn hb_reproduces_the_exact_circular_whirl_and_its_folds() {
     let h = 3;
-    let curve = continue_response(
-        Jeffcott::new(),
-        &HarmonicOptions {
-            harmonics: h,
-            ..Default::default()
-        },
-        &ContinuationOptions::default(),
-        ParamId::omega(),
-        0.5,
-        2.5,
-        0.0,
-        0,
-        &mut Silent,
-    );
+    let curve = frf(h, 2.5);
     assert!(curve.status.is_success(), "{:?}", curve.status);
     let n = 2;
     let mut rmax: f64 = 0.0;
@@ -177,6 +182,11 @@ fn hb_reproduces_the_exact_circular_whirl_and_its_folds() {
             w -= (j11 * r2 - j21 * r1) / det;
         }
         assert!(g(u, w).abs() < 1e-14 && g_u(u, w).abs() < 1e-12);
+        eprintln!(
+            "fold at ω = {}: relative error {:.1e}",
+            e.parameter,
+            (e.parameter - w).abs() / w
+        );
         assert!(
             (e.parameter - w).abs() < 1e-6 * w,
             "fold at {} vs exact {w}",
@@ -189,23 +199,7 @@ fn hb_reproduces_the_exact_circular_whirl_and_its_folds() {
 /// branch with H = 1 and H = 5 agrees to 1e-10 (the solution is exactly one harmonic).
 #[test]
 fn harmonic_count_does_not_change_the_exact_branch() {
-    let run = |h: usize| {
-        continue_response(
-            Jeffcott::new(),
-            &HarmonicOptions {
-                harmonics: h,
-                ..Default::default()
-            },
-            &ContinuationOptions::default(),
-            ParamId::omega(),
-            0.5,
-            1.0,
-            0.0,
-            0,
-            &mut Silent,
-        )
-    };
-    let (a, b) = (run(1), run(5));
+    let (a, b) = (frf(1, 1.0), frf(5, 1.0));
     let last = |c: &whirl::harmonic::response::ResponseCurve| c.points.last().unwrap().amplitude;
     assert!((last(&a) - last(&b)).abs() < 1e-10 * last(&a));
 }

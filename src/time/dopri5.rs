@@ -57,6 +57,13 @@ const GROWTH: f64 = 2.0;
 const UNRESOLVED: f64 = 0.1;
 const AMPLIFYING_STEPS: usize = 5;
 
+/// Component i of the embedded error estimate of a step of length h with stages `k`
+/// (fifth- minus fourth-order solution, Dormand & Prince 1980).
+#[inline]
+fn embedded_error(h: f64, k: &[Vec<f64>; 7], i: usize) -> f64 {
+    h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i])
+}
+
 /// PI controller constants: safety factor, β, step ratio bounds.
 const SAFE: f64 = 0.9;
 const BETA: f64 = 0.04;
@@ -345,13 +352,7 @@ impl Dopri5 {
                 // No error control, but the error estimate still tells an unstable step.
                 let (mut e_max, mut x_old, mut x_max) = (0.0f64, 0.0f64, 0.0f64);
                 for i in 0..n {
-                    let e = h
-                        * (E1 * k[0][i]
-                            + E3 * k[2][i]
-                            + E4 * k[3][i]
-                            + E5 * k[4][i]
-                            + E6 * k[5][i]
-                            + E7 * k[6][i]);
+                    let e = embedded_error(h, k, i);
                     e_max = e_max.max(e.abs());
                     x_old = x_old.max(x[i].abs());
                     x_max = x_max.max(xn[i].abs());
@@ -364,13 +365,7 @@ impl Dopri5 {
             } else {
                 let mut err = 0.0;
                 for i in 0..n {
-                    let e = h
-                        * (E1 * k[0][i]
-                            + E3 * k[2][i]
-                            + E4 * k[3][i]
-                            + E5 * k[4][i]
-                            + E6 * k[5][i]
-                            + E7 * k[6][i]);
+                    let e = embedded_error(h, k, i);
                     let sk = self.opts.atol + self.opts.rtol * x[i].abs().max(xn[i].abs());
                     err += (e / sk) * (e / sk);
                 }
