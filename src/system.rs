@@ -69,18 +69,76 @@ pub fn fd_step(x: f64) -> f64 {
     1.5e-8 * x.abs().max(1e-3)
 }
 
-/// A nonlinear force element acting on a few DOFs: f = f(q_local, q̇_local) added to the
-/// left-hand side of the equations of motion at `dofs()`.
+/// When and at what spin an element is evaluated: besides q and q̇, a journal bearing needs
+/// the spin speed, a rolling-element bearing the cage angle (time and speed), a moving load the
+/// time. Time integrators pass the current time and the speed profile's Ω(t), Ω̇(t); harmonic
+/// balance passes each AFT sample's time within the period at the steady speed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Context {
+    /// Time t [s].
+    pub t: f64,
+    /// Shaft angle φ = ∫ Ω dt [rad] (Ω t at a fixed speed; 0 without rotation).
+    pub angle: f64,
+    /// Spin speed Ω [rad/s] (0 for models without rotation).
+    pub speed: f64,
+    /// Spin acceleration Ω̇ [rad/s²].
+    pub acceleration: f64,
+    /// Excitation frequency ω [rad/s] of the analysis (0 when unforced).
+    pub omega: f64,
+}
+
+impl Context {
+    /// The context at time `t` [s] of `system` driven at ω = `omega` [rad/s].
+    pub fn of<S: SecondOrderSystem + ?Sized>(system: &S, t: f64, omega: f64) -> Self {
+        let Spin {
+            angle,
+            speed,
+            acceleration,
+        } = system.spin(t);
+        Context {
+            t,
+            angle,
+            speed,
+            acceleration,
+            omega,
+        }
+    }
+}
+
+/// The rotor's rotation at an instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Spin {
+    /// Shaft angle φ [rad].
+    pub angle: f64,
+    /// Spin speed Ω = φ̇ [rad/s].
+    pub speed: f64,
+    /// Spin acceleration Ω̇ [rad/s²].
+    pub acceleration: f64,
+}
+
+impl Spin {
+    /// Constant speed Ω [rad/s] at time t [s]: φ = Ω t.
+    pub fn steady(speed: f64, t: f64) -> Self {
+        Spin {
+            angle: speed * t,
+            speed,
+            acceleration: 0.0,
+        }
+    }
+}
+
+/// A nonlinear force element acting on any number of DOFs: f = f(q_local, q̇_local; context)
+/// added to the left-hand side of the equations of motion at `dofs()`.
 pub trait LocalNonlinearity: Send + Sync {
     /// A boxed copy (models are cloned for parallel sweeps and fold searches).
     fn clone_box(&self) -> Box<dyn LocalNonlinearity>;
     /// Global DOF indices the element acts on (its local ordering).
     fn dofs(&self) -> &[usize];
     /// Adds the element forces [N] for local displacements `q` [m] and velocities `v` [m/s]
-    /// to `f` (all of length `dofs().len()`).
-    fn add_force(&self, q: &[f64], v: &[f64], f: &mut [f64]);
+    /// to `f` (all of length `dofs().len()`), evaluated in `ctx`.
+    fn add_force(&self, ctx: &Context, q: &[f64], v: &[f64], f: &mut [f64]);
     /// Adds ∂f/∂q into `kq` and ∂f/∂q̇ into `cq`, both row-major `m × m`, m = `dofs().len()`.
-    fn add_jacobian(&self, q: &[f64], v: &[f64], kq: &mut [f64], cq: &mut [f64]);
+    fn add_jacobian(&self, ctx: &Context, q: &[f64], v: &[f64], kq: &mut [f64], cq: &mut [f64]);
     /// Whether the force depends on velocity (lets solvers skip the ∂f/∂q̇ work).
     fn depends_on_velocity(&self) -> bool {
         false
@@ -118,12 +176,24 @@ pub trait SecondOrderSystem {
     /// Every parameter name the system understands (for error messages and `whirl list`).
     fn param_names(&self) -> Vec<String>;
 
-    /// Sum of the nonlinear element forces at displacement `q`, velocity `v` (global vectors).
-    /// Allocates its local buffers; solvers keep an [`ElementScratch`] and call
+    /// Shaft angle, spin speed and acceleration at time `t` [s]: all 0 for models without
+    /// rotation, (Ω t, Ω, 0) at a fixed speed, a speed profile's values during a run-up.
+    fn spin(&self, _t: f64) -> Spin {
+        Spin::default()
+    }
+
+    /// The excitation frequency [rad/s] the system imposes itself, when its loads turn with
+    /// the rotor (an unbalance: ω = Ω); `None` when ω is the analysis's choice.
+    fn synchronous_omega(&self) -> Option<f64> {
+        None
+    }
+
+    /// Sum of the nonlinear element forces at displacement `q`, velocity `v` (global vectors)
+    /// in `ctx`. Allocates its local buffers; solvers keep an [`ElementScratch`] and call
     /// [`ElementScratch::add_forces`] instead.
-    fn nonlinear_force_into(&self, q: &[f64], v: &[f64], f: &mut [f64]) {
+    fn nonlinear_force_into(&self, ctx: &Context, q: &[f64], v: &[f64], f: &mut [f64]) {
         f.iter_mut().for_each(|x| *x = 0.0);
-        ElementScratch::for_elements(self.nonlinear()).add_forces(self.nonlinear(), q, v, f);
+        ElementScratch::for_elements(self.nonlinear()).add_forces(self.nonlinear(), ctx, q, v, f);
     }
 
     /// External force at time t [s] for excitation frequency ω [rad/s].
@@ -187,10 +257,11 @@ impl ElementScratch {
         m
     }
 
-    /// Adds every element's force at global `q`, `v` into `f`.
+    /// Adds every element's force at global `q`, `v` in `ctx` into `f`.
     pub fn add_forces(
         &mut self,
         elements: &[Box<dyn LocalNonlinearity>],
+        ctx: &Context,
         q: &[f64],
         v: &[f64],
         f: &mut [f64],
@@ -198,18 +269,19 @@ impl ElementScratch {
         for e in elements {
             let d = e.dofs();
             let m = self.gather(d, |i| q[i], |i| v[i]);
-            e.add_force(&self.q[..m], &self.v[..m], &mut self.f[..m]);
+            e.add_force(ctx, &self.q[..m], &self.v[..m], &mut self.f[..m]);
             for (a, &i) in d.iter().enumerate() {
                 f[i] += self.f[a];
             }
         }
     }
 
-    /// Adds every element's ∂f/∂q into `kt` and ∂f/∂q̇ into `ct` at global `q`, `v`;
+    /// Adds every element's ∂f/∂q into `kt` and ∂f/∂q̇ into `ct` at global `q`, `v` in `ctx`;
     /// `add(i, j, k, c)` receives each entry.
     pub fn add_jacobians(
         &mut self,
         elements: &[Box<dyn LocalNonlinearity>],
+        ctx: &Context,
         q: &[f64],
         v: &[f64],
         mut add: impl FnMut(usize, usize, f64, f64),
@@ -218,6 +290,7 @@ impl ElementScratch {
             let d = e.dofs();
             let m = self.gather(d, |i| q[i], |i| v[i]);
             e.add_jacobian(
+                ctx,
                 &self.q[..m],
                 &self.v[..m],
                 &mut self.kq[..m * m],

@@ -7,7 +7,7 @@
 //! stiffness, e.g. the isotropic (von Kármán) shaft stiffening f = γ (x² + y²) (x, y) with the
 //! monomials x³, x y², x² y, y³ and C = [[γ, γ, 0, 0], [0, 0, γ, γ]].
 
-use crate::system::LocalNonlinearity;
+use crate::system::{Context, LocalNonlinearity};
 
 /// f_a = Σ_z C[a][z] Π_b q_b^E[z][b] on DOFs `dofs` [N].
 #[derive(Clone, Debug, PartialEq)]
@@ -102,7 +102,7 @@ impl LocalNonlinearity for Polynomial {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
-    fn add_force(&self, q: &[f64], _v: &[f64], f: &mut [f64]) {
+    fn add_force(&self, _ctx: &Context, q: &[f64], _v: &[f64], f: &mut [f64]) {
         for z in 0..self.exponents.len() {
             let p = self.monomial(z, q);
             for (fa, c) in f.iter_mut().zip(&self.coefficients) {
@@ -110,7 +110,7 @@ impl LocalNonlinearity for Polynomial {
             }
         }
     }
-    fn add_jacobian(&self, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
+    fn add_jacobian(&self, _ctx: &Context, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
         let m = self.dofs.len();
         for z in 0..self.exponents.len() {
             for k in 0..m {
@@ -181,15 +181,15 @@ mod tests {
         .unwrap();
         let q = [0.31, -0.72, 0.45];
         let mut kq = vec![0.0; 9];
-        p.add_jacobian(&q, &[0.0; 3], &mut kq, &mut [0.0; 9]);
+        p.add_jacobian(&Context::default(), &q, &[0.0; 3], &mut kq, &mut [0.0; 9]);
         let h = 1e-6;
         for k in 0..3 {
             let (mut qp, mut qm) = (q, q);
             qp[k] += h;
             qm[k] -= h;
             let (mut fp, mut fm) = ([0.0; 3], [0.0; 3]);
-            p.add_force(&qp, &[0.0; 3], &mut fp);
-            p.add_force(&qm, &[0.0; 3], &mut fm);
+            p.add_force(&Context::default(), &qp, &[0.0; 3], &mut fp);
+            p.add_force(&Context::default(), &qm, &[0.0; 3], &mut fm);
             for a in 0..3 {
                 let fd = (fp[a] - fm[a]) / (2.0 * h);
                 assert!(
@@ -206,7 +206,7 @@ mod tests {
     fn isotropic_cubic_is_radial() {
         let p = Polynomial::isotropic_cubic(0, 1, 2.0);
         let mut f = [0.0; 2];
-        p.add_force(&[0.3, 0.4], &[0.0; 2], &mut f);
+        p.add_force(&Context::default(), &[0.3, 0.4], &[0.0; 2], &mut f);
         assert!((f[0] - 2.0 * 0.25 * 0.3).abs() < 1e-15 && (f[1] - 2.0 * 0.25 * 0.4).abs() < 1e-15);
     }
 

@@ -14,7 +14,9 @@
 //! elements are transformed. The Jacobian of f̂ is the exact derivative of the sampled scheme:
 //! Σ_j P_r(t_j) [∂f/∂q(t_j) φ_c(t_j) + ∂f/∂q̇(t_j) φ̇_c(t_j)] for trial functions φ.
 
-use crate::system::{ElementScratch, LocalNonlinearity, ParamId, Residual, SecondOrderSystem};
+use crate::system::{
+    Context, ElementScratch, LocalNonlinearity, ParamId, Residual, SecondOrderSystem,
+};
 use faer::{Mat, MatMut};
 use realfft::num_complex::Complex;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
@@ -191,6 +193,10 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     /// Excitation frequency ω [rad/s] (the continuation parameter when `param` is `omega`).
     pub omega: f64,
     param: ParamId,
+    /// ω = order × p when the excitation is tied to the parameter (synchronous with the speed).
+    order: Option<f64>,
+    /// Base frequency of the last synthesis (the AFT samples' time step follows from it).
+    sample_w: f64,
     n: usize,
     h: usize,
     nu: usize,
@@ -288,6 +294,8 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         HarmonicBalance {
             omega,
             param,
+            order: None,
+            sample_w: 1.0,
             n,
             h,
             nu: opts.subharmonic,
@@ -341,10 +349,22 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     pub fn base_frequency(&self, p: f64) -> f64 {
         self.omega_at(p) / self.nu as f64
     }
+    /// Ties the excitation to the continuation parameter: ω = `order` × p (a synchronous
+    /// response continued in the spin speed p = Ω, or an order n × Ω excitation). The
+    /// parameter's whole effect (G, K_c and the bearing tables at Ω, the unbalance's Ω², ω)
+    /// then enters the residual and, by central differences of it, ∂F/∂p.
+    pub fn with_order(mut self, order: f64) -> Self {
+        self.order = Some(order);
+        self.omega = order * self.system.param(&self.param).unwrap_or(self.omega / order);
+        self
+    }
+
     /// ω at continuation value `p`.
     pub fn omega_at(&self, p: f64) -> f64 {
         if self.param.is_omega() {
             p
+        } else if let Some(n) = self.order {
+            n * p
         } else {
             self.omega
         }
@@ -354,6 +374,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     pub fn apply_param(&mut self, p: f64) {
         if !self.param.is_omega() && self.system.param(&self.param) != Some(p) {
             self.system.set_param(&self.param, p);
+        }
+        if let Some(n) = self.order {
+            self.omega = n * p;
         }
     }
 
@@ -495,6 +518,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     /// Samples q and q̇ of the nonlinear DOFs over one base period (inverse FFT).
     fn synthesize(&mut self, x: &[f64], w: f64) {
         let nt = self.nt;
+        self.sample_w = w;
         for (l, &d) in self.nl_dofs.iter().enumerate() {
             for deriv in [false, true] {
                 self.spec
@@ -535,17 +559,22 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         }
         let elements: &[Box<dyn LocalNonlinearity>] = self.system.nonlinear();
         let sc = &mut self.elements;
+        // Sample j sits at t_j = 2π j / (nt w) of the base period, at the steady speed.
+        let omega = self.sample_w * self.nu as f64;
+        let dt = 2.0 * std::f64::consts::PI / (nt as f64 * self.sample_w);
         for (e, el) in elements.iter().enumerate() {
             let map = &self.elem_map[e];
             for j in 0..nt {
+                let ctx = Context::of(&self.system, j as f64 * dt, omega);
                 let (q_t, v_t) = (&self.q_t, &self.v_t);
                 let m = sc.gather(map, |l| q_t[l * nt + j], |l| v_t[l * nt + j]);
-                el.add_force(&sc.q[..m], &sc.v[..m], &mut sc.f[..m]);
+                el.add_force(&ctx, &sc.q[..m], &sc.v[..m], &mut sc.f[..m]);
                 for (a, &l) in map.iter().enumerate() {
                     self.f_t[l * nt + j] += sc.f[a];
                 }
                 if jac {
                     el.add_jacobian(
+                        &ctx,
                         &sc.q[..m],
                         &sc.v[..m],
                         &mut sc.kq[..m * m],

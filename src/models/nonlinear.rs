@@ -2,7 +2,7 @@
 //! (grounded) or on the relative displacement δ = q_i − q_j of two DOFs, and adds its force to
 //! the left-hand side of M q'' + C q' + K q + f_nl = f_ext.
 
-use crate::system::LocalNonlinearity;
+use crate::system::{Context, LocalNonlinearity};
 
 /// Where an element acts: grounded on one DOF or between two.
 #[derive(Clone, Debug, PartialEq)]
@@ -100,10 +100,10 @@ impl LocalNonlinearity for PolynomialSpring {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
-    fn add_force(&self, q: &[f64], _v: &[f64], f: &mut [f64]) {
+    fn add_force(&self, _ctx: &Context, q: &[f64], _v: &[f64], f: &mut [f64]) {
         scatter(self.value_and_slope(relative(q)).0, f);
     }
-    fn add_jacobian(&self, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
+    fn add_jacobian(&self, _ctx: &Context, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
         scatter_jac(self.value_and_slope(relative(q)).1, kq);
     }
     fn param_names(&self) -> Vec<String> {
@@ -202,10 +202,10 @@ impl LocalNonlinearity for UnilateralSpring {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
-    fn add_force(&self, q: &[f64], _v: &[f64], f: &mut [f64]) {
+    fn add_force(&self, _ctx: &Context, q: &[f64], _v: &[f64], f: &mut [f64]) {
         scatter(self.value_and_slope(relative(q)).0, f);
     }
-    fn add_jacobian(&self, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
+    fn add_jacobian(&self, _ctx: &Context, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
         scatter_jac(self.value_and_slope(relative(q)).1, kq);
     }
     fn param_names(&self) -> Vec<String> {
@@ -255,11 +255,11 @@ impl LocalNonlinearity for QuadraticDamper {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
-    fn add_force(&self, _q: &[f64], v: &[f64], f: &mut [f64]) {
+    fn add_force(&self, _ctx: &Context, _q: &[f64], v: &[f64], f: &mut [f64]) {
         let r = relative(v);
         scatter(self.coefficient * r * r.abs(), f);
     }
-    fn add_jacobian(&self, _q: &[f64], v: &[f64], _kq: &mut [f64], cq: &mut [f64]) {
+    fn add_jacobian(&self, _ctx: &Context, _q: &[f64], v: &[f64], _kq: &mut [f64], cq: &mut [f64]) {
         scatter_jac(2.0 * self.coefficient * relative(v).abs(), cq);
     }
     fn depends_on_velocity(&self) -> bool {
@@ -307,7 +307,7 @@ mod tests {
             let (ql, vl) = (&q[..m], &v[..m]);
             let mut kq = vec![0.0; m * m];
             let mut cq = vec![0.0; m * m];
-            e.add_jacobian(ql, vl, &mut kq, &mut cq);
+            e.add_jacobian(&Context::default(), ql, vl, &mut kq, &mut cq);
             for j in 0..m {
                 let h = 1e-6;
                 for (jac, on_v) in [(&kq, false), (&cq, true)] {
@@ -321,8 +321,8 @@ mod tests {
                         c[j] -= h;
                     }
                     let (mut fp, mut fm) = (vec![0.0; m], vec![0.0; m]);
-                    e.add_force(&a, &b, &mut fp);
-                    e.add_force(&c, &d, &mut fm);
+                    e.add_force(&Context::default(), &a, &b, &mut fp);
+                    e.add_force(&Context::default(), &c, &d, &mut fm);
                     for i in 0..m {
                         let fd = (fp[i] - fm[i]) / (2.0 * h);
                         assert!((jac[i * m + j] - fd).abs() < 1e-6, "{i},{j}");

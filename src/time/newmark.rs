@@ -14,7 +14,7 @@
 
 use super::IntegratorStats;
 use crate::linalg::{norm_inf, Lu};
-use crate::system::{ElementScratch, SecondOrderSystem, Status};
+use crate::system::{Context, ElementScratch, SecondOrderSystem, Status};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
@@ -126,6 +126,7 @@ impl Newmark {
     fn internal<S: SecondOrderSystem>(
         sys: &S,
         scratch: &mut ElementScratch,
+        ctx: &Context,
         q: &[f64],
         v: &[f64],
         tmp: &mut [f64],
@@ -134,7 +135,7 @@ impl Newmark {
         let n = q.len();
         let (k, c) = (sys.stiffness(), sys.damping());
         tmp.iter_mut().for_each(|x| *x = 0.0);
-        scratch.add_forces(sys.nonlinear(), q, v, tmp);
+        scratch.add_forces(sys.nonlinear(), ctx, q, v, tmp);
         for i in 0..n {
             let mut s = tmp[i];
             for j in 0..n {
@@ -165,6 +166,7 @@ impl Newmark {
         Self::internal(
             sys,
             &mut self.scratch,
+            &Context::of(sys, t0, omega),
             &self.q,
             &self.v,
             &mut self.tmp,
@@ -239,6 +241,7 @@ impl Newmark {
         let gamma = 0.5 - al;
         let t_alpha = self.t + (1.0 + al) * h;
         sys.external_force_into(t_alpha, self.omega, &mut self.f);
+        let ctx = Context::of(sys, self.t + h, self.omega);
         // Predictor: a₁ = a₀.
         self.a1.copy_from_slice(&self.a);
         let mut last = f64::INFINITY;
@@ -252,6 +255,7 @@ impl Newmark {
             Self::internal(
                 sys,
                 &mut self.scratch,
+                &ctx,
                 &self.q1,
                 &self.v1,
                 &mut self.tmp,
@@ -272,6 +276,7 @@ impl Newmark {
             add_element_jacobians(
                 sys,
                 &mut self.scratch,
+                &ctx,
                 &self.q1,
                 &self.v1,
                 &mut self.kt,
@@ -317,6 +322,7 @@ impl Newmark {
                 Self::internal(
                     sys,
                     &mut self.scratch,
+                    &ctx,
                     &self.q,
                     &self.v,
                     &mut self.tmp,
@@ -363,12 +369,13 @@ impl Newmark {
 fn add_element_jacobians<S: SecondOrderSystem>(
     sys: &S,
     scratch: &mut ElementScratch,
+    ctx: &Context,
     q: &[f64],
     v: &[f64],
     kt: &mut Mat<f64>,
     ct: &mut Mat<f64>,
 ) {
-    scratch.add_jacobians(sys.nonlinear(), q, v, |i, j, k, c| {
+    scratch.add_jacobians(sys.nonlinear(), ctx, q, v, |i, j, k, c| {
         kt[(i, j)] += k;
         ct[(i, j)] += c;
     });

@@ -5,7 +5,7 @@
 //! with the analytic Jacobian ∂f/∂x = [[0, I], [−M⁻¹(K + ∂f_nl/∂q), −M⁻¹(C + ∂f_nl/∂q̇)]].
 
 use crate::linalg::Lu;
-use crate::system::{ElementScratch, FirstOrderSystem, ParamId, SecondOrderSystem};
+use crate::system::{Context, ElementScratch, FirstOrderSystem, ParamId, SecondOrderSystem};
 use faer::MatMut;
 
 /// The state-space form of a mechanical system at excitation frequency ω [rad/s]. M⁻¹ is
@@ -137,8 +137,9 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         self.sys.external_force_into(t, self.omega, &mut self.f);
         if !self.sys.nonlinear().is_empty() {
             self.fnl.iter_mut().for_each(|x| *x = 0.0);
+            let ctx = Context::of(&self.sys, t, self.omega);
             self.scratch
-                .add_forces(self.sys.nonlinear(), q, v, &mut self.fnl);
+                .add_forces(self.sys.nonlinear(), &ctx, q, v, &mut self.fnl);
             for i in 0..n {
                 self.f[i] -= self.fnl[i];
             }
@@ -159,14 +160,15 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         }
     }
 
-    fn jacobian_into(&mut self, _t: f64, x: &[f64], mut jac: MatMut<'_, f64>) {
+    fn jacobian_into(&mut self, t: f64, x: &[f64], mut jac: MatMut<'_, f64>) {
         let n = self.n;
         let (q, v) = x.split_at(n);
+        let ctx = Context::of(&self.sys, t, self.omega);
         self.kt.copy_from_slice(&self.k);
         self.ct.copy_from_slice(&self.c);
         let (kt, ct) = (&mut self.kt, &mut self.ct);
         self.scratch
-            .add_jacobians(self.sys.nonlinear(), q, v, |i, j, k, c| {
+            .add_jacobians(self.sys.nonlinear(), &ctx, q, v, |i, j, k, c| {
                 kt[i * n + j] += k;
                 ct[i * n + j] += c;
             });

@@ -57,7 +57,7 @@ pub fn rhs<S: SecondOrderSystem>(sys: &S, omega: f64, t: f64, y: &[f64]) -> Vec<
     for i in 0..n {
         f[i] -= tmp[i];
     }
-    sys.nonlinear_force_into(q, v, &mut tmp);
+    sys.nonlinear_force_into(&whirl::system::Context::of(sys, t, omega), q, v, &mut tmp);
     for i in 0..n {
         f[i] -= tmp[i];
     }
