@@ -1,0 +1,413 @@
+//! Rotor–stator rub: a Jeffcott-type radial contact with Coulomb friction between a shaft node
+//! and a rigid, grounded, concentric stator (Muszynska, *Rotordynamics*, CRC 2005, ch. 5;
+//! Childs, *Turbomachinery Rotordynamics*, Wiley 1993, §10; Choy & Padovan, "Non-linear
+//! transient analysis of rotor-casing rub events", J. Sound Vib. 113 (1987) 529–545).
+//!
+//! With the node's lateral displacement (x, y) [m], its radius r = √(x² + y²) and the
+//! penetration δ = r − c (radial clearance c [m]), the contact is open for δ ≤ 0. In contact
+//! the normal force is
+//!
+//! N = max(k δ + d ṙ, 0),   ṙ = (x ẋ + y ẏ)/r,
+//!
+//! (contact stiffness k [N/m], contact damping d [N·s/m]; the clip forbids adhesion), and the
+//! friction force μ N [N] opposes the sliding of the contact point, whose tangential velocity is
+//!
+//! v_t = R Ω + (x ẏ − y ẋ)/r
+//!
+//! (shaft radius R [m] at the contact, spin Ω = `ctx.speed` [rad/s]). Its direction is
+//! s = sign(v_t) (0 at v_t = 0), or the regularised s = tanh(v_t / v_ε) when a slip velocity
+//! v_ε > 0 [m/s] is given. With the unit vectors n = (x, y)/r and t = (−y, x)/r the element adds
+//!
+//! f_e = N n + μ N s t
+//!
+//! to the left-hand side of M q̈ + C q̇ + K q + f_e = f_ext: the stator pushes the rotor back
+//! inward (−N n) and rubs it against the sliding (−μ N s t), which for forward spin (R Ω > 0)
+//! drives backward whirl.
+
+use crate::system::{Context, LocalNonlinearity};
+
+/// Radial rub on the node DOFs [x, y] against a grounded stator at clearance `clearance` [m]
+/// with contact stiffness [N/m], damping [N·s/m] and Coulomb friction coefficient [-].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rub {
+    dofs: [usize; 2],
+    /// Radial clearance c [m] (negative: an interference fit, preloaded at r > 0).
+    clearance: f64,
+    /// Contact stiffness k [N/m].
+    stiffness: f64,
+    /// Contact damping d [N·s/m] on the penetration rate ṙ.
+    damping: f64,
+    /// Coulomb friction coefficient μ [-].
+    friction: f64,
+    /// Shaft radius R at the contact [m]: the spin's share R Ω of the sliding velocity.
+    radius: f64,
+    /// Slip velocity v_ε [m/s] of the tanh regularisation; ≤ 0 selects the pure sign.
+    slip_velocity: f64,
+}
+
+/// The contact state shared by the force and the Jacobian (`None`: no force).
+struct Contact {
+    /// Radius r [m].
+    r: f64,
+    /// Outward unit normal n = (x, y)/r.
+    n: [f64; 2],
+    /// Unit tangent t = (−y, x)/r (direction of positive whirl).
+    t: [f64; 2],
+    /// Penetration rate ṙ = n·q̇ [m/s].
+    r_dot: f64,
+    /// Normal force N > 0 [N].
+    normal: f64,
+    /// Friction direction s ∈ [−1, 1].
+    s: f64,
+    /// ds/dv_t [s/m] (0 for the pure sign).
+    ds: f64,
+}
+
+impl Rub {
+    /// The rub at global DOFs `x_dof`, `y_dof` with radial `clearance` [m], contact `stiffness`
+    /// [N/m] and `friction` coefficient [-]; no damping, shaft radius 0 (no spin-driven
+    /// sliding), pure-sign friction. Every finite value is accepted (a negative clearance is an
+    /// interference, a negative stiffness or friction is merely unphysical); nothing panics.
+    pub fn new(x_dof: usize, y_dof: usize, clearance: f64, stiffness: f64, friction: f64) -> Self {
+        Rub {
+            dofs: [x_dof, y_dof],
+            clearance,
+            stiffness,
+            damping: 0.0,
+            friction,
+            radius: 0.0,
+            slip_velocity: 0.0,
+        }
+    }
+
+    /// With contact damping d [N·s/m] on the penetration rate ṙ.
+    pub fn with_damping(mut self, damping: f64) -> Self {
+        self.damping = damping;
+        self
+    }
+
+    /// With shaft radius R [m] at the contact, so the spin slides the contact at R Ω.
+    pub fn with_radius(mut self, radius: f64) -> Self {
+        self.radius = radius;
+        self
+    }
+
+    /// With the friction direction regularised to tanh(v_t / v_ε), slip velocity v_ε [m/s]
+    /// (≤ 0: the pure sign).
+    pub fn with_slip_velocity(mut self, slip_velocity: f64) -> Self {
+        self.slip_velocity = slip_velocity;
+        self
+    }
+
+    /// The contact state at `q`, `v` in `ctx`, `None` when the force vanishes: out of contact,
+    /// a normal force clipped to 0, or r = 0 (no normal direction; with a negative clearance
+    /// the force there is set to its zero mean over all directions instead of NaN).
+    fn contact(&self, ctx: &Context, q: &[f64], v: &[f64]) -> Option<Contact> {
+        let (x, y) = (q[0], q[1]);
+        let r = x.hypot(y);
+        // Also excludes subnormal r, so 1/r stays finite.
+        if r.is_nan() || r < f64::MIN_POSITIVE || r - self.clearance <= 0.0 {
+            return None;
+        }
+        let n = [x / r, y / r];
+        let t = [-n[1], n[0]];
+        let r_dot = n[0] * v[0] + n[1] * v[1];
+        let normal = self.stiffness * (r - self.clearance) + self.damping * r_dot;
+        if normal.is_nan() || normal <= 0.0 {
+            return None;
+        }
+        let vt = self.radius * ctx.speed + t[0] * v[0] + t[1] * v[1];
+        let (s, ds) = if self.slip_velocity > 0.0 {
+            let s = (vt / self.slip_velocity).tanh();
+            (s, (1.0 - s * s) / self.slip_velocity)
+        } else if vt > 0.0 {
+            (1.0, 0.0)
+        } else if vt < 0.0 {
+            (-1.0, 0.0)
+        } else {
+            (0.0, 0.0)
+        };
+        Some(Contact {
+            r,
+            n,
+            t,
+            r_dot,
+            normal,
+            s,
+            ds,
+        })
+    }
+}
+
+impl LocalNonlinearity for Rub {
+    fn clone_box(&self) -> Box<dyn LocalNonlinearity> {
+        Box::new(self.clone())
+    }
+    fn dofs(&self) -> &[usize] {
+        &self.dofs
+    }
+    fn add_force(&self, ctx: &Context, q: &[f64], v: &[f64], f: &mut [f64]) {
+        if let Some(c) = self.contact(ctx, q, v) {
+            let mu_s = self.friction * c.s;
+            for a in 0..2 {
+                f[a] += c.normal * (c.n[a] + mu_s * c.t[a]);
+            }
+        }
+    }
+    /// With w = t·q̇ and g = n + μ s t, f = N g and (rows a, columns b)
+    ///
+    /// ∂f/∂q = g (k nᵀ + d w tᵀ/r) + (N/r)(t − μ s n) tᵀ − μ N s′ (ṙ/r) t tᵀ,
+    /// ∂f/∂q̇ = d g nᵀ + μ N s′ t tᵀ,
+    ///
+    /// from ∂n/∂q = t tᵀ/r, ∂t/∂q = −n tᵀ/r, ∂ṙ/∂q = w tᵀ/r, ∂v_t/∂q = −ṙ tᵀ/r, ∂ṙ/∂q̇ = nᵀ,
+    /// ∂v_t/∂q̇ = tᵀ.
+    fn add_jacobian(&self, ctx: &Context, q: &[f64], v: &[f64], kq: &mut [f64], cq: &mut [f64]) {
+        let Some(c) = self.contact(ctx, q, v) else {
+            return;
+        };
+        let (k, d, mu) = (self.stiffness, self.damping, self.friction);
+        let (n, t) = (c.n, c.t);
+        let w = t[0] * v[0] + t[1] * v[1];
+        let g = [n[0] + mu * c.s * t[0], n[1] + mu * c.s * t[1]];
+        let rotate = c.normal / c.r;
+        let slide = mu * c.normal * c.ds;
+        for a in 0..2 {
+            for b in 0..2 {
+                kq[a * 2 + b] += g[a] * (k * n[b] + d * w * t[b] / c.r)
+                    + rotate * (t[a] - mu * c.s * n[a]) * t[b]
+                    - slide * c.r_dot / c.r * t[a] * t[b];
+                cq[a * 2 + b] += d * g[a] * n[b] + slide * t[a] * t[b];
+            }
+        }
+    }
+    fn depends_on_velocity(&self) -> bool {
+        self.damping != 0.0 || self.friction != 0.0
+    }
+    fn param_names(&self) -> Vec<String> {
+        [
+            "clearance",
+            "stiffness",
+            "damping",
+            "friction",
+            "radius",
+            "slip_velocity",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+    fn param(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "clearance" => self.clearance,
+            "stiffness" => self.stiffness,
+            "damping" => self.damping,
+            "friction" => self.friction,
+            "radius" => self.radius,
+            "slip_velocity" => self.slip_velocity,
+            _ => return None,
+        })
+    }
+    fn set_param(&mut self, name: &str, value: f64) -> bool {
+        let p = match name {
+            "clearance" => &mut self.clearance,
+            "stiffness" => &mut self.stiffness,
+            "damping" => &mut self.damping,
+            "friction" => &mut self.friction,
+            "radius" => &mut self.radius,
+            "slip_velocity" => &mut self.slip_velocity,
+            _ => return false,
+        };
+        *p = value;
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A spinning context: the Jacobian tests use it so the R Ω share of v_t is exercised.
+    fn spinning() -> Context {
+        Context {
+            t: 0.37,
+            angle: 1.9,
+            speed: 120.0,
+            acceleration: 3.0,
+            omega: 80.0,
+        }
+    }
+
+    fn force(e: &Rub, ctx: &Context, q: &[f64; 2], v: &[f64; 2]) -> [f64; 2] {
+        let mut f = [0.0; 2];
+        e.add_force(ctx, q, v, &mut f);
+        f
+    }
+
+    /// Checks ∂f/∂q and ∂f/∂q̇ against central differences of `add_force` with steps h_q =
+    /// 1e-6 c in q and h_v = 1e-6 |v| in q̇. The states below keep δ, N and v_t at least
+    /// ~1e-2 of their scale away from the kinks (δ = 0, N = 0, v_t = 0 for the pure sign), so
+    /// the difference quotient sees a smooth function: truncation O(h²) ~ 1e-12 and rounding
+    /// ε |f| / h ~ 1e-10 relative to the largest entry (the stiffness scale for ∂f/∂q, the
+    /// damping and friction-slope scale for ∂f/∂q̇); the 1e-6 tolerance leaves ample margin
+    /// and is still far below every term of the formulas in these states.
+    fn check_jacobian(e: &Rub, ctx: &Context, q: [f64; 2], v: [f64; 2]) {
+        let mut kq = [0.0; 4];
+        let mut cq = [0.0; 4];
+        e.add_jacobian(ctx, &q, &v, &mut kq, &mut cq);
+        let hq = 1e-6 * e.clearance.abs().max(1e-6);
+        let hv = 1e-6 * v[0].hypot(v[1]).max(1e-3);
+        let scale_k = kq.iter().fold(e.stiffness.abs(), |m, x| m.max(x.abs()));
+        let scale_c = cq.iter().fold(1e-12, |m: f64, x| m.max(x.abs()));
+        for b in 0..2 {
+            let (mut qp, mut qm) = (q, q);
+            qp[b] += hq;
+            qm[b] -= hq;
+            let (fp, fm) = (force(e, ctx, &qp, &v), force(e, ctx, &qm, &v));
+            let (mut vp, mut vm) = (v, v);
+            vp[b] += hv;
+            vm[b] -= hv;
+            let (gp, gm) = (force(e, ctx, &q, &vp), force(e, ctx, &q, &vm));
+            for a in 0..2 {
+                let fd = (fp[a] - fm[a]) / (2.0 * hq);
+                assert!(
+                    (fd - kq[a * 2 + b]).abs() <= 1e-6 * scale_k,
+                    "∂f{a}/∂q{b} at q = {q:?}, v = {v:?}: fd {fd} vs {}",
+                    kq[a * 2 + b]
+                );
+                let fd = (gp[a] - gm[a]) / (2.0 * hv);
+                assert!(
+                    (fd - cq[a * 2 + b]).abs() <= 1e-6 * scale_c.max(scale_k * 1e-6),
+                    "∂f{a}/∂q̇{b} at q = {q:?}, v = {v:?}: fd {fd} vs {}",
+                    cq[a * 2 + b]
+                );
+            }
+        }
+    }
+
+    /// Jacobians against central differences, in contact (with and without damping, friction,
+    /// spin-driven and whirl-driven sliding, pure sign and tanh) and out of contact (zero).
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let c = 1e-4;
+        let plain = Rub::new(3, 4, c, 2e7, 0.0);
+        let full = Rub::new(3, 4, c, 2e7, 0.3)
+            .with_damping(800.0)
+            .with_radius(0.02);
+        let tanh = full.clone().with_slip_velocity(0.05);
+        let ctx = spinning();
+        let still = Context::default();
+        // Penetrating at an oblique angle, separating (ṙ < 0, N still > 0) and whirling forward.
+        let q = [0.9e-4, -0.7e-4];
+        let v = [0.02, 0.3];
+        for e in [&plain, &full, &tanh] {
+            check_jacobian(e, &ctx, q, v);
+            check_jacobian(e, &still, q, v);
+            check_jacobian(e, &ctx, q, [-0.01, 0.004]);
+        }
+        // tanh near v_t = 0 (v_t = R Ω + w ≈ 0.03 m/s, s′ large): whirl against the spin.
+        let q: [f64; 2] = [1.05e-4, 0.2e-4];
+        let r = q[0].hypot(q[1]);
+        let t = [-q[1] / r, q[0] / r];
+        let w = -2.4 + 0.03;
+        check_jacobian(
+            &tanh,
+            &ctx,
+            q,
+            [w * t[0] + 0.01 * q[0] / r, w * t[1] + 0.01 * q[1] / r],
+        );
+        // Pure sign on the other side of v_t = 0 (v_t < 0).
+        check_jacobian(&full, &ctx, q, [-3.0 * t[0], -3.0 * t[1]]);
+        // Out of contact: zero force and zero Jacobian.
+        let q = [0.5e-4, 0.6e-4];
+        let (mut kq, mut cq) = ([0.0; 4], [0.0; 4]);
+        tanh.add_jacobian(&ctx, &q, &v, &mut kq, &mut cq);
+        assert_eq!((kq, cq), ([0.0; 4], [0.0; 4]));
+        assert_eq!(force(&tanh, &ctx, &q, &v), [0.0; 2]);
+    }
+
+    /// A static radial penetration δ with the spin sliding the contact (Muszynska 2005, ch. 5:
+    /// normal force k δ, friction μ k δ tangential): |f| = k δ √(1 + μ²), the friction component
+    /// along t has the sign of Ω (the force on the rotor, −f, opposes the sliding), and without
+    /// spin there is no friction. Exact up to rounding: tolerance 1e-12 relative.
+    #[test]
+    fn static_penetration_gives_normal_and_friction() {
+        let (c, k, mu, delta) = (2e-4, 5e7, 0.25, 3e-6);
+        let e = Rub::new(0, 1, c, k, mu).with_radius(0.05);
+        let alpha: f64 = 2.2;
+        let (n, t) = ([alpha.cos(), alpha.sin()], [-alpha.sin(), alpha.cos()]);
+        let q = [(c + delta) * n[0], (c + delta) * n[1]];
+        let tol = 1e-12 * k * delta;
+        for (speed, sign) in [(300.0, 1.0), (-300.0, -1.0), (0.0, 0.0)] {
+            let ctx = Context {
+                speed,
+                ..Context::default()
+            };
+            let f = force(&e, &ctx, &q, &[0.0; 2]);
+            let normal = f[0] * n[0] + f[1] * n[1];
+            let tangential = f[0] * t[0] + f[1] * t[1];
+            assert!((normal - k * delta).abs() < tol, "normal {normal}");
+            assert!(
+                (tangential - sign * mu * k * delta).abs() < tol,
+                "tangential {tangential}"
+            );
+            let magnitude = f[0].hypot(f[1]);
+            let expected = k * delta * (1.0 + sign * sign * mu * mu).sqrt();
+            assert!(
+                (magnitude - expected).abs() < tol,
+                "|f| {magnitude} vs {expected}"
+            );
+        }
+    }
+
+    /// Contact damping: a fast enough separation (d ṙ < −k δ) clips N to 0 (no adhesion).
+    #[test]
+    fn separating_contact_does_not_pull() {
+        let e = Rub::new(0, 1, 1e-4, 1e7, 0.2).with_damping(1e4);
+        let q = [1.01e-4, 0.0];
+        // k δ = 10 N, d ṙ = −20 N.
+        assert_eq!(force(&e, &spinning(), &q, &[-2e-3, 0.0]), [0.0; 2]);
+        let f = force(&e, &spinning(), &q, &[2e-3, 0.0]);
+        assert!((f[0] - 30.0).abs() < 1e-9, "{f:?}");
+    }
+
+    /// q = 0 (and r = 0 with an interference fit, where the normal is undefined) gives a
+    /// finite force and Jacobian: zero.
+    #[test]
+    fn no_nan_at_the_origin() {
+        for c in [1e-4, 0.0, -1e-4] {
+            let e = Rub::new(0, 1, c, 1e7, 0.3)
+                .with_damping(100.0)
+                .with_radius(0.01)
+                .with_slip_velocity(0.01);
+            let (mut kq, mut cq) = ([0.0; 4], [0.0; 4]);
+            e.add_jacobian(&spinning(), &[0.0; 2], &[0.1, -0.2], &mut kq, &mut cq);
+            let f = force(&e, &spinning(), &[0.0; 2], &[0.1, -0.2]);
+            assert!(
+                f.iter().chain(&kq).chain(&cq).all(|x| *x == 0.0),
+                "{f:?} {kq:?} {cq:?}"
+            );
+            // Subnormal radius with an interference: still finite.
+            let f = force(&e, &spinning(), &[1e-310, 0.0], &[0.1, -0.2]);
+            assert!(f.iter().all(|x| x.is_finite()));
+        }
+    }
+
+    /// Parameters round-trip by name; unknown names are refused; velocity dependence follows
+    /// damping and friction.
+    #[test]
+    fn parameters_and_velocity_dependence() {
+        let mut e = Rub::new(0, 1, 1e-4, 1e7, 0.0);
+        assert!(!e.depends_on_velocity());
+        for (i, name) in e.param_names().iter().enumerate() {
+            assert!(e.set_param(name, i as f64 + 0.5));
+            assert_eq!(e.param(name), Some(i as f64 + 0.5));
+        }
+        assert!(!e.set_param("gap", 1.0));
+        assert_eq!(e.param("gap"), None);
+        assert!(e.depends_on_velocity());
+        let e = Rub::new(0, 1, 1e-4, 1e7, 0.1);
+        assert!(e.depends_on_velocity());
+        let e = Rub::new(0, 1, 1e-4, 1e7, 0.0).with_damping(1.0);
+        assert!(e.depends_on_velocity());
+        assert_eq!(e.dofs(), &[0, 1]);
+    }
+}
