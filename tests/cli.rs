@@ -360,7 +360,7 @@ fn bad_rotor_input_is_rejected_with_position() {
             ),
             10,
             8,
-            "does not run on a rotor; expected one of",
+            "needs something to respond to",
         ),
         (
             good.replace(

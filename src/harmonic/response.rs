@@ -156,24 +156,68 @@ pub fn continue_response<S: SecondOrderSystem>(
     response_dof: usize,
     observer: &mut dyn Observer,
 ) -> ResponseCurve {
-    let n = system.ndof();
     let is_omega = param.is_omega();
-    let mut hb = HarmonicBalance::new(system, hb_opts, param.clone(), omega);
+    let kind = if is_omega { "frf" } else { "continuation" };
+    let hb = HarmonicBalance::new(system, hb_opts, param, omega);
+    continue_hb(
+        hb,
+        kind,
+        (from, to),
+        opts,
+        (!is_omega).then_some(omega),
+        response_dof,
+        observer,
+    )
+}
+
+/// Continues the synchronous HB response of `system` in its spin speed Ω from `from` to `to`
+/// [rad/s] with the excitation tied to it, ω = `order` · Ω (an unbalance turns at order 1):
+/// the unbalance response of a nonlinear rotor, with every speed-dependent part of the model
+/// (G, K_c, bearing tables, the unbalances' Ω²) following the speed.
+#[allow(clippy::too_many_arguments)]
+pub fn continue_in_speed<S: SecondOrderSystem>(
+    system: S,
+    hb_opts: &HarmonicOptions,
+    opts: &ContinuationOptions,
+    from: f64,
+    to: f64,
+    order: usize,
+    response_dof: usize,
+    observer: &mut dyn Observer,
+) -> ResponseCurve {
+    let hb = HarmonicBalance::new(
+        system,
+        hb_opts,
+        ParamId("speed".into()),
+        from * order as f64,
+    )
+    .with_order(order as f64);
+    continue_hb(hb, "frf", (from, to), opts, None, response_dof, observer)
+}
+
+fn continue_hb<S: SecondOrderSystem>(
+    mut hb: HarmonicBalance<S>,
+    kind: &str,
+    (from, to): (f64, f64),
+    opts: &ContinuationOptions,
+    omega: Option<f64>,
+    response_dof: usize,
+    observer: &mut dyn Observer,
+) -> ResponseCurve {
+    let n = hb.ndof();
+    let hb_opts = HarmonicOptions {
+        harmonics: hb.harmonics(),
+        samples: hb.samples(),
+        subharmonic: hb.subharmonic(),
+    };
+    let param = hb.param().clone();
     let u0 = hb.linear_guess(from);
     let mut opts = opts.clone();
     if opts.state_scale == 0.0 {
         opts.state_scale = response_scale(&mut hb, from, to, &u0);
     }
     let branch = Palc::new(&mut hb, opts, from, to, &param.0, observer).run(u0);
-    let kind = if is_omega { "frf" } else { "continuation" };
-    curve_from_branch(
-        branch,
-        kind,
-        (!is_omega).then_some(omega),
-        response_dof,
-        n,
-        hb_opts,
-    )
+    curve_from_branch(branch, kind, omega, response_dof, n, &hb_opts)
 }
 
 /// A response scale for the arclength metric: the largest linear response over a coarse
@@ -187,16 +231,48 @@ fn response_scale<S: SecondOrderSystem>(
     let mut s = crate::linalg::norm_inf(u0);
     // Each sample is one dense LU of the HB operator: few for large models.
     let samples = if hb.dim() <= 200 { 24 } else { 4 };
-    for i in 1..=samples {
-        let p = from + (to - from) * i as f64 / samples as f64;
-        let g = hb.linear_guess(p);
-        let m = crate::linalg::norm_inf(&g);
+    let size = |hb: &mut HarmonicBalance<S>, p: f64| {
+        let m = crate::linalg::norm_inf(&hb.linear_guess(p));
         if m.is_finite() {
-            s = s.max(m);
+            m
+        } else {
+            0.0
+        }
+    };
+    let at = |i: usize| from + (to - from) * i as f64 / samples as f64;
+    let sizes: Vec<f64> = (0..=samples).map(|i| size(hb, at(i))).collect();
+    s = sizes.iter().fold(s, |a, &b| a.max(b));
+    // A lightly damped resonance of a finite-element model (n ≥ 4) is narrower than the
+    // sample spacing: refine each sampled local maximum by golden-section search in its
+    // bracket, so the peak sets the scale — at most 10³ × the sampled maximum, so that an
+    // undamped asymptote still ends the branch as `unbounded`.
+    let sampled = s;
+    let refine = if hb.ndof() >= 4 { samples } else { 0 };
+    for i in 1..refine {
+        if sizes[i] >= sizes[i - 1] && sizes[i] >= sizes[i + 1] {
+            let (mut a, mut b) = (at(i - 1), at(i + 1));
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..30 {
+                let (c, d) = (b - g * (b - a), a + g * (b - a));
+                let (fc, fd) = (size(hb, c), size(hb, d));
+                s = s.max(fc).max(fd);
+                if fc > fd {
+                    b = d;
+                } else {
+                    a = c;
+                }
+            }
         }
     }
+    s = s.min(1e3 * sampled);
     hb.apply_param(from);
     // The linear peak of a lightly damped system overstates a nonlinear one; a third of it
-    // keeps the amplitude visible in the metric.
-    (s / 3.0).max(crate::linalg::norm_inf(u0)).max(1e-300)
+    // keeps the amplitude visible in the metric. The metric is a 2-norm over all n(2H+1)
+    // unknowns: on a finite-element model (n ≥ 4) the scale grows as √n so that the many DOFs
+    // moving together at a resonance do not shrink every step (the small models keep theirs).
+    let n = hb.ndof();
+    let dofs = if n >= 4 { (n as f64).sqrt() } else { 1.0 };
+    (s / 3.0 * dofs)
+        .max(crate::linalg::norm_inf(u0))
+        .max(1e-300)
 }

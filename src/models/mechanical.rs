@@ -1,21 +1,45 @@
-//! The generic mechanical model: dense M, C, K, local nonlinear elements and a harmonic force,
+//! The composed model every dynamics analysis takes: a linear *structure* (dense matrices, or
+//! a finite-element rotor whose C(Ω) = C₀ + C_b(Ω) + Ω G and K(Ω) = K₀ + K_b(Ω) + Ω K_c follow
+//! its spin speed) + local nonlinear *elements* + *loads*,
 //!
-//! M q'' + C q' + K q + Σ f_e(q, q̇) = a · f cos(ω t),
+//! M q'' + C(Ω) q' + K(Ω) q + Σ f_e(q, q̇; t, Ω) = a · f cos(ω t) + Σ loads(t; ω, Ω),
 //!
-//! with `a` the scale `forcing.amplitude` (1 unless continued) and f the forcing vector [N].
-//! Named parameters: `forcing.amplitude`, `mass[i][j]`, `damping[i][j]`, `stiffness[i][j]`
-//! (setting one keeps the matrix symmetric), `nonlinear[e].<name>` for the scalars of element e,
+//! with `a` the scale `forcing.amplitude` (1 unless continued) and f the forcing vector [N] of
+//! matrix models, and the loads of [`super::loads`] (harmonic, unbalance, constant).
+//! Named parameters: `speed` [rad/s] (rotors, and any model with an unbalance),
+//! `forcing.amplitude`, `mass[i][j]`, `damping[i][j]`, `stiffness[i][j]` (dense structures;
+//! setting one keeps the matrix symmetric), `nonlinear[e].<name>` for the scalars of element e,
 //! plus any aliases a shorthand model declares (the Duffing oscillator's `cubic`, `force`, …).
 
-use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem};
+use super::loads::Loads;
+use crate::fe::Rotor;
+use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem, Spin};
 use faer::Mat;
 
-/// Dense forced mechanical system with local nonlinearities.
+/// The linear part of a composed model.
+#[derive(Clone)]
+pub enum Structure {
+    /// Dense symmetric M, C, K.
+    Dense {
+        /// [kg]
+        mass: Mat<f64>,
+        /// [N·s/m]
+        damping: Mat<f64>,
+        /// [N/m]
+        stiffness: Mat<f64>,
+    },
+    /// A finite-element rotor at its current speed (dense copies made on first use).
+    Rotor(Box<Rotor>),
+}
+
+/// A linear structure with local nonlinear elements and loads.
 pub struct MechanicalModel {
-    mass: Mat<f64>,
-    damping: Mat<f64>,
-    stiffness: Mat<f64>,
+    structure: Structure,
     elements: Vec<Box<dyn LocalNonlinearity>>,
+    loads: Loads,
+    /// Spin speed Ω [rad/s] (the rotor's, or the unbalances' on a dense structure).
+    speed: f64,
+    has_speed: bool,
     /// Unscaled forcing vector per DOF [N] and the harmonic of ω it acts at.
     force_shape: Vec<f64>,
     force_harmonic: usize,
@@ -27,16 +51,28 @@ pub struct MechanicalModel {
 impl Clone for MechanicalModel {
     fn clone(&self) -> Self {
         MechanicalModel {
-            mass: self.mass.clone(),
-            damping: self.damping.clone(),
-            stiffness: self.stiffness.clone(),
+            structure: self.structure.clone(),
             elements: self.elements.iter().map(|e| e.clone_box()).collect(),
+            loads: self.loads.clone(),
+            speed: self.speed,
+            has_speed: self.has_speed,
             force_shape: self.force_shape.clone(),
             force_harmonic: self.force_harmonic,
             force_scale: self.force_scale,
             forcing: self.forcing.clone(),
             aliases: self.aliases.clone(),
         }
+    }
+}
+
+impl std::fmt::Debug for MechanicalModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MechanicalModel")
+            .field("ndof", &self.ndof())
+            .field("elements", &self.elements.len())
+            .field("loads", &self.loads)
+            .field("speed", &self.speed)
+            .finish()
     }
 }
 
@@ -50,10 +86,15 @@ impl MechanicalModel {
         force: Vec<f64>,
     ) -> Self {
         let mut m = MechanicalModel {
-            mass,
-            damping,
-            stiffness,
+            structure: Structure::Dense {
+                mass,
+                damping,
+                stiffness,
+            },
             elements,
+            loads: Loads::default(),
+            speed: 0.0,
+            has_speed: false,
             force_shape: force,
             force_harmonic: 1,
             force_scale: 1.0,
@@ -62,6 +103,66 @@ impl MechanicalModel {
         };
         m.update_forcing();
         m
+    }
+
+    /// A finite-element rotor at speed `speed` [rad/s] with `elements` and `loads` (no
+    /// `forcing.amplitude` vector: rotors are loaded by `loads`).
+    pub fn rotor(
+        rotor: Rotor,
+        speed: f64,
+        elements: Vec<Box<dyn LocalNonlinearity>>,
+        loads: Loads,
+    ) -> Self {
+        let n = rotor.ndof();
+        let mut rotor = Box::new(rotor);
+        rotor.set_speed(speed);
+        let mut m = MechanicalModel {
+            structure: Structure::Rotor(rotor),
+            elements,
+            loads,
+            speed,
+            has_speed: true,
+            force_shape: vec![0.0; n],
+            force_harmonic: 1,
+            force_scale: 1.0,
+            forcing: Vec::new(),
+            aliases: Vec::new(),
+        };
+        m.update_forcing();
+        m
+    }
+
+    /// Adds `loads`; an unbalance gives the model the parameter `speed` (at `speed` [rad/s]).
+    pub fn with_loads(mut self, loads: Loads, speed: f64) -> Self {
+        self.has_speed |= loads.has_unbalance();
+        self.loads = loads;
+        self.speed = speed;
+        self.update_forcing();
+        self
+    }
+
+    /// The linear structure.
+    pub fn structure(&self) -> &Structure {
+        &self.structure
+    }
+
+    /// The loads.
+    pub fn loads(&self) -> &Loads {
+        &self.loads
+    }
+
+    /// Whether `speed` is a parameter (rotors and models with an unbalance).
+    pub fn has_speed(&self) -> bool {
+        self.has_speed
+    }
+
+    /// Sets the spin speed Ω [rad/s]: the rotor's C(Ω), K(Ω) and the unbalances' Ω² follow.
+    pub fn set_speed(&mut self, speed: f64) {
+        self.speed = speed;
+        if let Structure::Rotor(r) = &mut self.structure {
+            r.set_speed(speed);
+        }
+        self.update_forcing();
     }
 
     /// Declares `alias` as another name of parameter `target` (for shorthand models).
@@ -77,20 +178,28 @@ impl MechanicalModel {
         self
     }
 
-    /// Recomputes the scaled forcing in place (no allocation once built).
+    /// Recomputes the forcing harmonics in place: the scaled forcing vector, then the loads at
+    /// the current speed (no allocation once built).
     fn update_forcing(&mut self) {
         let n = self.force_shape.len();
-        if self.forcing.len() != 1 {
+        if self.forcing.is_empty() || self.forcing[0].harmonic != self.force_harmonic {
             self.forcing = vec![HarmonicForce {
                 harmonic: self.force_harmonic,
                 cos: vec![0.0; n],
                 sin: vec![0.0; n],
             }];
         }
+        for h in &mut self.forcing {
+            h.cos
+                .iter_mut()
+                .chain(h.sin.iter_mut())
+                .for_each(|v| *v = 0.0);
+        }
         let h = &mut self.forcing[0];
         for (c, f) in h.cos.iter_mut().zip(&self.force_shape) {
             *c = f * self.force_scale;
         }
+        self.loads.harmonics_into(n, self.speed, &mut self.forcing);
     }
 
     fn resolve<'a>(&'a self, name: &'a str) -> &'a str {
@@ -117,16 +226,40 @@ impl MechanicalModel {
 
 impl SecondOrderSystem for MechanicalModel {
     fn ndof(&self) -> usize {
-        self.mass.nrows()
+        self.force_shape.len()
     }
     fn mass(&self) -> &Mat<f64> {
-        &self.mass
+        match &self.structure {
+            Structure::Dense { mass, .. } => mass,
+            Structure::Rotor(r) => r.mass(),
+        }
     }
     fn damping(&self) -> &Mat<f64> {
-        &self.damping
+        match &self.structure {
+            Structure::Dense { damping, .. } => damping,
+            Structure::Rotor(r) => r.damping(),
+        }
     }
     fn stiffness(&self) -> &Mat<f64> {
-        &self.stiffness
+        match &self.structure {
+            Structure::Dense { stiffness, .. } => stiffness,
+            Structure::Rotor(r) => r.stiffness(),
+        }
+    }
+    fn spin(&self, t: f64) -> Spin {
+        Spin::steady(self.speed, t)
+    }
+    fn synchronous_omega(&self) -> Option<f64> {
+        self.loads.has_unbalance().then_some(self.speed)
+    }
+    /// The scaled forcing vector at ω, harmonic loads at ω, unbalances at the spin (with its
+    /// acceleration terms), constant loads.
+    fn external_force_into(&self, t: f64, omega: f64, f: &mut [f64]) {
+        let cs = (self.force_harmonic as f64 * omega * t).cos();
+        for (a, b) in f.iter_mut().zip(&self.force_shape) {
+            *a = b * self.force_scale * cs;
+        }
+        self.loads.add_at(t, omega, self.spin(t), f);
     }
     fn nonlinear(&self) -> &[Box<dyn LocalNonlinearity>] {
         &self.elements
@@ -140,11 +273,22 @@ impl SecondOrderSystem for MechanicalModel {
         if name == "forcing.amplitude" {
             return Some(self.force_scale);
         }
+        if name == "speed" {
+            return self.has_speed.then_some(self.speed);
+        }
         if let Some((base, i, j)) = Self::matrix_entry(name) {
+            let Structure::Dense {
+                mass,
+                damping,
+                stiffness,
+            } = &self.structure
+            else {
+                return None;
+            };
             let m = match base {
-                "mass" => &self.mass,
-                "damping" => &self.damping,
-                "stiffness" => &self.stiffness,
+                "mass" => mass,
+                "damping" => damping,
+                "stiffness" => stiffness,
                 _ => return None,
             };
             return (i < m.nrows() && j < m.ncols()).then(|| m[(i, j)]);
@@ -160,11 +304,23 @@ impl SecondOrderSystem for MechanicalModel {
             self.update_forcing();
             return true;
         }
+        if name == "speed" && self.has_speed {
+            self.set_speed(value);
+            return true;
+        }
         if let Some((base, i, j)) = Self::matrix_entry(&name) {
+            let Structure::Dense {
+                mass,
+                damping,
+                stiffness,
+            } = &mut self.structure
+            else {
+                return false;
+            };
             let m = match base {
-                "mass" => &mut self.mass,
-                "damping" => &mut self.damping,
-                "stiffness" => &mut self.stiffness,
+                "mass" => mass,
+                "damping" => damping,
+                "stiffness" => stiffness,
                 _ => return false,
             };
             if i >= m.nrows() || j >= m.ncols() {
@@ -186,9 +342,14 @@ impl SecondOrderSystem for MechanicalModel {
     fn param_names(&self) -> Vec<String> {
         let n = self.ndof();
         let mut v = vec!["omega".to_string(), "forcing.amplitude".to_string()];
+        if self.has_speed {
+            v.push("speed".into());
+        }
         v.extend(self.aliases.iter().map(|(a, _)| a.clone()));
-        for base in ["mass", "damping", "stiffness"] {
-            v.push(format!("{base}[i][j] (i, j < {n})"));
+        if let Structure::Dense { .. } = self.structure {
+            for base in ["mass", "damping", "stiffness"] {
+                v.push(format!("{base}[i][j] (i, j < {n})"));
+            }
         }
         for (e, el) in self.elements.iter().enumerate() {
             v.extend(

@@ -2,12 +2,14 @@
 //! spatial pendulum and the Galerkin-reduced thin-walled beam.
 
 mod beam_modes;
+pub mod loads;
 pub mod mechanical;
 pub mod nonlinear;
 pub mod spatial_pendulum;
 pub mod thin_walled_beam;
 
-pub use mechanical::{duffing, MechanicalModel};
+pub use loads::{Load, Loads};
+pub use mechanical::{duffing, MechanicalModel, Structure};
 pub use spatial_pendulum::{SpatialPendulum, SpatialPendulumParams, SpinMode};
 pub use thin_walled_beam::{
     BeamBoundary, BeamDirection, BeamField, BeamForcing, SectionProperties, SectionShape,

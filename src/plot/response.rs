@@ -136,16 +136,12 @@ impl Figure for ResponseFigure<'_> {
         let data: Vec<(f64, f64)> = shapes.iter().flatten().copied().collect();
         let (x, y) = ranges(&data);
         let frame = Frame {
-            title: if curve.kind == "frf" {
-                "Frequency response".into()
-            } else {
-                format!("Continuation in {}", curve.parameter)
+            title: match (curve.kind.as_str(), curve.parameter.as_str()) {
+                ("frf", "speed") => "Synchronous response in speed (ω = Ω)".into(),
+                ("frf", _) => "Frequency response".into(),
+                _ => format!("Continuation in {}", curve.parameter),
             },
-            x_desc: if curve.parameter == "omega" {
-                "ω [rad/s]".into()
-            } else {
-                curve.parameter.clone()
-            },
+            x_desc: super::time::axis_name(&curve.parameter),
             y_desc: format!("max |q{}| [m]", curve.response_dof),
             x,
             y,

@@ -224,11 +224,12 @@ fn stability_runs(
 }
 
 /// Axis label of a parameter, with units where the name says them.
-fn axis_name(parameter: &str) -> String {
-    if parameter == "omega" {
-        "ω [rad/s]".into()
-    } else {
-        parameter.to_string()
+/// The axis label of a continuation or sweep parameter (with its unit when known).
+pub(super) fn axis_name(parameter: &str) -> String {
+    match parameter {
+        "omega" => "ω [rad/s]".into(),
+        "speed" => "Ω [rad/s]".into(),
+        p => p.to_string(),
     }
 }
 

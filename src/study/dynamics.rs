@@ -32,6 +32,7 @@ impl Model {
     pub fn matrix(&self) -> Option<&MechanicalModel> {
         match self {
             Model::Matrix(m) => Some(m),
+            Model::Rotor(r) => r.dynamic.as_ref(),
             _ => None,
         }
     }
@@ -50,24 +51,52 @@ impl Model {
     /// models; other models keep their own unless it is given).
     pub fn dynamics(&self, omega: Option<f64>) -> Result<Dynamics, String> {
         match self {
-            Model::Matrix(m) => {
-                let forced = m.forcing().iter().any(|h| h.harmonic >= 1);
-                let omega = match omega {
-                    Some(w) => w,
-                    None if forced => {
-                        return Err("expected `omega = …`, the excitation frequency [rad/s] \
-                             of this forced model"
-                            .into())
-                    }
-                    None => 0.0,
-                };
-                Ok(Dynamics::Matrix(StateSpace::new(m.clone(), omega)?))
-            }
+            Model::Matrix(m) => composed_dynamics(m, omega),
+            Model::Rotor(r) => match &r.dynamic {
+                Some(m) => composed_dynamics(m, omega),
+                None => Err("rotors take the rotordynamic analyses".into()),
+            },
             Model::ThinWalledBeam(b) => Ok(Dynamics::ThinWalledBeam(b.clone())),
             Model::SpatialPendulum(p) => Ok(Dynamics::SpatialPendulum(p.clone())),
-            Model::Rotor(_) => Err("rotors take the rotordynamic analyses".into()),
         }
     }
+
+    /// Whether the model's excitation turns with the rotor (an unbalance: ω = Ω).
+    pub fn synchronous(&self) -> bool {
+        self.matrix()
+            .is_some_and(|m| m.synchronous_omega().is_some())
+    }
+}
+
+/// The state-space form of a composed model at ω = `omega` [rad/s]; on a model with an
+/// unbalance ω is the spin speed, so `omega` sets the speed.
+fn composed_dynamics(m: &MechanicalModel, omega: Option<f64>) -> Result<Dynamics, String> {
+    let mut m = m.clone();
+    let forced = m
+        .forcing()
+        .iter()
+        .any(|h| h.harmonic >= 1 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0));
+    let omega = match (m.synchronous_omega(), omega) {
+        (Some(_), Some(w)) => {
+            m.set_speed(w);
+            w
+        }
+        (Some(_), None) => {
+            return Err(
+                "expected `set = { speed = … }` (or `omega = …`), the spin speed \
+                 [rad/s] this model's unbalance turns at"
+                    .into(),
+            )
+        }
+        (None, Some(w)) => w,
+        (None, None) if forced => {
+            return Err("expected `omega = …`, the excitation frequency [rad/s] \
+                 of this forced model"
+                .into())
+        }
+        (None, None) => 0.0,
+    };
+    Ok(Dynamics::Matrix(StateSpace::new(m, omega)?))
 }
 
 use crate::system::SecondOrderSystem;

@@ -1,5 +1,6 @@
 //! Study files: schema (serde), resolve/validate, run, output writers.
 
+pub mod composed;
 pub mod dynamics;
 pub mod error;
 pub mod fixed;
@@ -48,7 +49,8 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
         (
             "model",
                         "rotor",
-            "finite-element rotor: Timoshenko shaft sections, disks, bearings (speed tables)",
+            "finite-element rotor: Timoshenko shaft sections, disks, bearings (speed tables); \
+             with `nonlinear` and `loads` it runs every dynamics analysis too",
         ),
         (
             "model",
@@ -137,5 +139,29 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
             "f = stiffness·(δ − gap) when δ > gap, else 0 (contact)",
         ),
         ("element", "quadratic_damper", "f = coefficient·δ'·|δ'|"),
+        (
+            "element",
+            "rub",
+            "rotor–stator rub at a node: radial clearance, penalty contact, Coulomb friction",
+        ),
+        (
+            "element",
+            "ball_bearing",
+            "rolling-element bearing: clearance, Hertzian balls, cage turning (varying compliance)",
+        ),
+        (
+            "element",
+            "polynomial",
+            "f_a = Σ_z C[a][z] Π_b q_b^E[z][b] over any DOFs (NLvib's polynomial stiffness)",
+        ),
+        (
+            "element",
+            "isotropic_cubic",
+            "γ (x² + y²)(x, y) at a node: a von Kármán shaft's stiffening",
+        ),
+        ("load", "unbalance", "m·e [kg·m] at a node, turning with the rotor (ω = Ω)"),
+        ("load", "gravity", "acceleration [g_x, g_y] on all the mass (consistent M·r·g)"),
+        ("load", "harmonic", "amplitude·cos(order·ω t + phase) at a DOF"),
+        ("load", "static", "a constant force at a DOF"),
     ]
 }

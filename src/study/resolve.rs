@@ -3,16 +3,12 @@
 
 use super::dynamics::Model;
 use super::error::{Seg, Source, StudyError};
-use super::schema::{
-    AnalysisKind, AnalysisSpec, CubicSpringSpec, ElementLaw, ElementSpec, ModelSpec,
-    PolynomialSpringSpec, QuadraticDamperSpec, UnilateralSpringSpec,
-};
-use crate::models::nonlinear::{Attachment, PolynomialSpring, QuadraticDamper, UnilateralSpring};
+use super::schema::{AnalysisKind, AnalysisSpec, ModelSpec};
 use crate::models::spatial_pendulum::SpatialPendulum;
 use crate::models::thin_walled_beam::ThinWalledBeam;
 use crate::models::{duffing, MechanicalModel};
 use crate::path;
-use crate::system::{LocalNonlinearity, ParamId, SecondOrderSystem};
+use crate::system::{ParamId, SecondOrderSystem};
 use faer::Mat;
 
 /// A study that passed every check.
@@ -53,6 +49,10 @@ pub fn resolve_in(
     let src = Source::new(file, text)?;
     let spec = super::schema::parse(&src)?;
     validate_name(&src, &spec.name, &path!["name"], "study name")?;
+    let dynamics_wanted = spec
+        .analysis
+        .iter()
+        .any(|a| !matches!(a.kind, AnalysisKind::Rotor(_)));
     let model = match &spec.model {
         ModelSpec::Rotor(r) => {
             let rotating_frame = spec.analysis.iter().any(|a| {
@@ -61,14 +61,21 @@ pub fn resolve_in(
                     AnalysisKind::Rotor(super::rotor_analyses::RotorAnalysis::StabilityMap(_))
                 )
             });
-            Model::Rotor(super::rotor::build(&src, r, rotating_frame)?)
+            let mut m = super::rotor::build(&src, r, rotating_frame)?;
+            m.dynamic = compose_rotor(&src, &m.rotor, &r.attached, dynamics_wanted)?;
+            Model::Rotor(m)
         }
-        ModelSpec::Ross(r) => Model::Rotor(super::rotor::RotorModel {
-            rotor: super::ross::build(&src, r, dir)?,
-            rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),
-            asymmetric: false,
-            loss_factors: None,
-        }),
+        ModelSpec::Ross(r) => {
+            let rotor = super::ross::build(&src, r, dir)?;
+            let dynamic = compose_rotor(&src, &rotor, &r.attached, dynamics_wanted)?;
+            Model::Rotor(super::rotor::RotorModel {
+                rotor,
+                rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),
+                asymmetric: false,
+                loss_factors: None,
+                dynamic,
+            })
+        }
         other => build_model(&src, other)?,
     };
     let mut names: Vec<&str> = Vec::new();
@@ -79,8 +86,6 @@ pub fn resolve_in(
             &path!["analysis", i, "name"],
             "analysis name",
         )?;
-        let rotor_kinds =
-            "`modal`, `campbell`, `critical_speeds`, `stability`, `unbalance_response`, `stability_map`";
         if let (Model::Rotor(r), AnalysisKind::Rotor(k)) = (&model, &a.kind) {
             super::rotor_analyses::validate(&src, i, k, r)?;
         } else if let AnalysisKind::Rotor(_) = &a.kind {
@@ -88,14 +93,6 @@ pub fn resolve_in(
                 &path!["analysis", i, "kind"],
                 format!(
                     "`{}` analyses a finite-element rotor; expected `[model] kind = \"rotor\"`",
-                    a.kind()
-                ),
-            ));
-        } else if let Model::Rotor(_) = &model {
-            return Err(src.at(
-                &path!["analysis", i, "kind"],
-                format!(
-                    "`{}` does not run on a rotor; expected one of {rotor_kinds}",
                     a.kind()
                 ),
             ));
@@ -111,6 +108,17 @@ pub fn resolve_in(
                     ),
                 ));
             };
+            if matches!(model, Model::Rotor(_)) && m.loads().list.is_empty() {
+                return Err(src.at(
+                    &path!["analysis", i, "kind"],
+                    format!(
+                        "`{}` on a rotor needs something to respond to; expected \
+                         `loads = [ {{ kind = \"unbalance\", node = …, magnitude = … }} ]` \
+                         (or a harmonic or static load) in `[model]`",
+                        a.kind()
+                    ),
+                ));
+            }
             validate_analysis(&src, i, a, m, m.ndof())?;
         } else {
             super::resolve_time::validate(&src, i, a, &model, &spec.analysis[..i])?;
@@ -218,6 +226,34 @@ fn positive_definite(m: &Mat<f64>) -> bool {
     m.llt(faer::Side::Lower).is_ok()
 }
 
+/// Most DOFs of a rotor whose dynamics analyses run on dense matrices (3000: 72 MB a matrix;
+/// larger rotors await the condensed harmonic balance).
+pub const MAX_DENSE_DOFS: usize = 3000;
+
+/// The composed model of a rotor for its dynamics analyses (`None` when the study has none;
+/// the elements and loads are checked either way).
+fn compose_rotor(
+    src: &Source<'_>,
+    rotor: &crate::fe::Rotor,
+    attached: &super::composed::Attached,
+    wanted: bool,
+) -> Result<Option<MechanicalModel>, StudyError> {
+    let map = super::composed::DofMap::rotor(rotor);
+    let n = rotor.ndof();
+    if (wanted || !attached.is_empty()) && n > MAX_DENSE_DOFS {
+        return Err(src.at(
+            &path!["model"],
+            format!(
+                "harmonic balance and the time domain take a rotor of at most {MAX_DENSE_DOFS} \
+                 DOFs (dense matrices); this one has {n}: expected fewer elements, or only the \
+                 linear rotordynamic analyses"
+            ),
+        ));
+    }
+    let (elements, loads) = super::composed::build(src, attached, &map, || rotor.mass().clone())?;
+    Ok(wanted.then(|| MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads)))
+}
+
 fn build_model(src: &Source<'_>, spec: &ModelSpec) -> Result<Model, StudyError> {
     let field = |(f, what): (String, String)| {
         src.at(&path!["model", f.as_str()], format!("expected {what}"))
@@ -267,11 +303,11 @@ fn build_matrix_model(src: &Source<'_>, spec: &ModelSpec) -> Result<MechanicalMo
             unreachable!("rotor models are built by study::rotor and study::ross")
         }
         ModelSpec::Mechanical(spec) => {
-            let (mass, damping, stiffness, nonlinear, forcing) = (
+            let (mass, damping, stiffness, attached, forcing) = (
                 &spec.mass,
                 &spec.damping,
                 &spec.stiffness,
-                &spec.nonlinear,
+                &spec.attached,
                 &spec.forcing,
             );
             let m = matrix(src, mass, "mass", None)?;
@@ -287,114 +323,30 @@ fn build_matrix_model(src: &Source<'_>, spec: &ModelSpec) -> Result<MechanicalMo
                 None => Mat::zeros(n, n),
             };
             let k = matrix(src, stiffness, "stiffness", Some(n))?;
-            if forcing.amplitude.len() != n {
+            let amplitude = match forcing {
+                Some(f) => f.amplitude.clone(),
+                None => vec![0.0; n],
+            };
+            if amplitude.len() != n {
                 return Err(src.at(
                     &path!["model", "forcing", "amplitude"],
                     format!(
                         "expected {n} forcing amplitudes (one per DOF), found {}",
-                        forcing.amplitude.len()
+                        amplitude.len()
                     ),
                 ));
             }
-            for (i, &f) in forcing.amplitude.iter().enumerate() {
+            for (i, &f) in amplitude.iter().enumerate() {
                 finite(src, f, &path!["model", "forcing", "amplitude", i])?;
             }
-            let mut elements: Vec<Box<dyn LocalNonlinearity>> = Vec::new();
-            for (e, el) in nonlinear.iter().enumerate() {
-                elements.push(build_element(src, e, el, n)?);
-            }
-            Ok(MechanicalModel::new(
-                m,
-                c,
-                k,
-                elements,
-                forcing.amplitude.clone(),
-            ))
+            let map = super::composed::DofMap::matrix(n);
+            let (elements, loads) = super::composed::build(src, attached, &map, || m.clone())?;
+            Ok(MechanicalModel::new(m, c, k, elements, amplitude).with_loads(loads, 0.0))
         }
         ModelSpec::ThinWalledBeam(_) | ModelSpec::SpatialPendulum(_) => {
             unreachable!("first-order models are built by build_model")
         }
     }
-}
-
-fn build_element(
-    src: &Source<'_>,
-    e: usize,
-    el: &ElementSpec,
-    n: usize,
-) -> Result<Box<dyn LocalNonlinearity>, StudyError> {
-    let at = |k: &str| path!["model", "nonlinear", e, k];
-    let at_el = path!["model", "nonlinear", e];
-    let attach = match (el.attachment.dof, el.attachment.dofs) {
-        (Some(d), None) => {
-            if d >= n {
-                return Err(src.at(
-                    &at("dof"),
-                    format!("DOF {d} does not exist; expected 0..{}", n - 1),
-                ));
-            }
-            Attachment::Grounded(d)
-        }
-        (None, Some([i, j])) => {
-            for d in [i, j] {
-                if d >= n {
-                    return Err(src.at(
-                        &at("dofs"),
-                        format!("DOF {d} does not exist; expected 0..{}", n - 1),
-                    ));
-                }
-            }
-            if i == j {
-                return Err(src.at(&at("dofs"), "expected two different DOFs"));
-            }
-            Attachment::Between(i, j)
-        }
-        _ => return Err(src.at(
-            &at_el,
-            "expected exactly one of `dof = i` (grounded) or `dofs = [i, j]` (between two DOFs)",
-        )),
-    };
-    Ok(match &el.law {
-        ElementLaw::CubicSpring(CubicSpringSpec { coefficient }) => {
-            finite(src, *coefficient, &at("coefficient"))?;
-            Box::new(PolynomialSpring::cubic(attach, *coefficient))
-        }
-        ElementLaw::PolynomialSpring(PolynomialSpringSpec { coefficients }) => {
-            if coefficients.is_empty() {
-                return Err(src.at(
-                    &at("coefficients"),
-                    "expected at least one coefficient [c1, c2, …]",
-                ));
-            }
-            for (k, &c) in coefficients.iter().enumerate() {
-                finite(src, c, &path!["model", "nonlinear", e, "coefficients", k])?;
-            }
-            Box::new(PolynomialSpring::new(attach, coefficients.clone()))
-        }
-        ElementLaw::UnilateralSpring(UnilateralSpringSpec {
-            gap,
-            stiffness,
-            smoothing,
-        }) => {
-            finite(src, *smoothing, &at("smoothing"))?;
-            if *smoothing < 0.0 {
-                return Err(src.at(&at("smoothing"), "expected a smoothing length ≥ 0 [m]"));
-            }
-            finite(src, *gap, &at("gap"))?;
-            finite(src, *stiffness, &at("stiffness"))?;
-            if *gap < 0.0 {
-                return Err(src.at(&at("gap"), "expected a gap ≥ 0 [m]"));
-            }
-            if *stiffness < 0.0 {
-                return Err(src.at(&at("stiffness"), "expected a contact stiffness ≥ 0 [N/m]"));
-            }
-            Box::new(UnilateralSpring::new(attach, *gap, *stiffness).with_smoothing(*smoothing))
-        }
-        ElementLaw::QuadraticDamper(QuadraticDamperSpec { coefficient }) => {
-            finite(src, *coefficient, &at("coefficient"))?;
-            Box::new(QuadraticDamper::new(attach, *coefficient))
-        }
-    })
 }
 
 fn validate_analysis(
@@ -481,7 +433,64 @@ fn validate_analysis(
         Ok(())
     };
     match &a.kind {
-        AnalysisKind::Frf(f) => omega_range(&f.omega, "omega"),
+        AnalysisKind::Frf(f) => {
+            if model.synchronous_omega().is_some() && f.parameter.is_none() {
+                return Err(src.at(
+                    &at("omega"),
+                    "this model's unbalance turns with the rotor (ω = Ω); expected \
+                     `parameter = \"speed\"` and `range = [from, to]` [rad/s]",
+                ));
+            }
+            match (&f.omega, &f.parameter, &f.range) {
+                (Some(w), None, None) => {
+                    if f.order.is_some() {
+                        return Err(src.at(
+                            &at("order"),
+                            "`order` ties ω to the speed; expected it with `parameter = \"speed\"`",
+                        ));
+                    }
+                    omega_range(w, "omega")
+                }
+                (None, Some(p), Some(r)) => {
+                    if p != "speed" {
+                        return Err(src.at(
+                            &at("parameter"),
+                            format!(
+                                "an `frf` continues `omega` or the spin `speed`, found `{p}`; \
+                                 expected `parameter = \"speed\"` (other parameters: \
+                                 `kind = \"continuation\"`)"
+                            ),
+                        ));
+                    }
+                    if !model.has_speed() {
+                        return Err(src.at(
+                            &at("parameter"),
+                            "this model has no spin `speed`; expected a `rotor` or `ross` model, \
+                             or an `unbalance` load",
+                        ));
+                    }
+                    let order = f.order.unwrap_or(1);
+                    if !(1..=16).contains(&order) {
+                        return Err(src.at(
+                            &at("order"),
+                            format!("expected an order 1..=16 (ω = order · Ω), found {order}"),
+                        ));
+                    }
+                    if order != 1 && model.synchronous_omega().is_some() {
+                        return Err(src.at(
+                            &at("order"),
+                            "an unbalance turns at 1 × Ω; expected `order = 1` on this model",
+                        ));
+                    }
+                    omega_range(r, "range")
+                }
+                _ => Err(src.at(
+                    &path!["analysis", i],
+                    "expected either `omega = [from, to]` [rad/s], or `parameter = \"speed\"` \
+                     with `range = [from, to]` [rad/s] (and optionally `order`)",
+                )),
+            }
+        }
         AnalysisKind::Continuation(c) => {
             param_range(&c.parameter, &c.range)?;
             finite(src, c.omega, &at("omega"))?;

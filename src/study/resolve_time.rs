@@ -33,8 +33,13 @@ pub struct Horizon {
 
 /// The model in first-order form with the analysis's `omega` and `set` applied.
 pub fn dynamics<T>(model: &Model, t: &TimeAnalysis<T>) -> Result<Dynamics, (Vec<Seg>, String)> {
+    // On a model whose unbalance turns with the rotor, ω is the speed `set` gives.
+    let omega = match (t.time.omega, t.time.set.get("speed")) {
+        (None, Some(&w)) if model.synchronous() => Some(w),
+        (w, _) => w,
+    };
     let mut d = model
-        .dynamics(t.time.omega)
+        .dynamics(omega)
         .map_err(|m| (vec![Seg::from("omega")], m))?;
     if let Some(w) = t.time.omega {
         if !matches!(d, Dynamics::Matrix(_)) && !d.set_param(&ParamId::omega(), w) {
@@ -447,7 +452,7 @@ pub fn validate(
             if let Some(o) = &spec.overlay {
                 let found = before.iter().find(|b| b.name() == o.as_str());
                 let ok = match found.map(|b| &b.kind) {
-                    Some(AnalysisKind::Frf(_)) => spec.parameter == "omega",
+                    Some(AnalysisKind::Frf(f)) => spec.parameter == f.parameter_name(),
                     Some(AnalysisKind::Continuation(c)) => c.parameter == spec.parameter,
                     Some(AnalysisKind::Shooting(s)) => s.spec.parameter == spec.parameter,
                     _ => false,

@@ -18,6 +18,9 @@ pub struct RossSpec {
     /// DOFs per node: `"lateral"` (default) or `"lateral_axial_torsional"` (ROSS's 6 DOF
     /// per node; the bearings' `kzz`, `czz` are kept).
     pub dofs: Option<String>,
+    /// Nonlinear elements and loads (`nonlinear = [...]`, `loads = [...]`).
+    #[serde(skip)]
+    pub attached: super::composed::Attached,
 }
 
 /// Reads and converts the ROSS file; `dir` is the study file's folder (`None`: the current

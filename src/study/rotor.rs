@@ -28,6 +28,9 @@ pub struct RotorSpec {
     /// DOFs per node: `"lateral"` (default: x, y, θx, θy) or `"lateral_axial_torsional"`
     /// (also z and θz).
     pub dofs: Option<String>,
+    /// Nonlinear elements and loads (`nonlinear = [...]`, `loads = [...]`).
+    #[serde(skip)]
+    pub attached: super::composed::Attached,
 }
 
 /// The accepted values of `dofs`.
@@ -136,6 +139,9 @@ pub struct RotorModel {
     /// The hysteretic loss factor of each shaft element (in `rotor.elements()` order), when
     /// any section has one: `modal`, `campbell` and `stability` then solve the complex modes.
     pub loss_factors: Option<Vec<f64>>,
+    /// The composed model (the rotor with its nonlinear elements and loads, dense) for the
+    /// dynamics analyses (harmonic balance, time domain), when the study has any.
+    pub dynamic: Option<crate::models::MechanicalModel>,
 }
 
 /// A disk from geometry (`width`, `outer_diameter`, `inner_diameter`) or from values
@@ -539,6 +545,7 @@ pub fn build(
             .iter()
             .any(|s| s.principal_second_moments.is_some()),
         loss_factors: loss.iter().any(|&l| l > 0.0).then_some(loss),
+        dynamic: None,
     })
 }
 

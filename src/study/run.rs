@@ -270,10 +270,18 @@ fn run_one(
     };
     match &a.kind {
         AnalysisKind::Rotor(_) => unreachable!("resolve checks rotor analyses have rotor models"),
-        AnalysisKind::Frf(f) => {
-            let range = (ParamId::omega(), f.omega[0], f.omega[1], 0.0);
-            run_response(model, a, range, out, earlier, progress)
-        }
+        AnalysisKind::Frf(f) => match (f.omega, f.range) {
+            (Some(w), _) => {
+                let range = (ParamId::omega(), w[0], w[1], 0.0);
+                run_response(model, a, range, None, out, earlier, progress)
+            }
+            (None, Some(r)) => {
+                let range = (ParamId("speed".into()), r[0], r[1], 0.0);
+                let order = f.order.unwrap_or(1);
+                run_response(model, a, range, Some(order), out, earlier, progress)
+            }
+            (None, None) => unreachable!("resolve checks the frf's range"),
+        },
         AnalysisKind::Continuation(c) => {
             let range = (
                 ParamId(c.parameter.clone()),
@@ -281,7 +289,7 @@ fn run_one(
                 c.range[1],
                 c.omega,
             );
-            run_response(model, a, range, out, earlier, progress)
+            run_response(model, a, range, None, out, earlier, progress)
         }
         AnalysisKind::FoldCurve(f) => {
             let curve = fold_curve(
@@ -328,11 +336,13 @@ fn entry(
     }
 }
 
-/// An `frf` or `continuation` analysis: `(parameter, from, to, fixed ω)`, CSV streamed.
+/// An `frf` or `continuation` analysis: `(parameter, from, to, fixed ω)`, CSV streamed;
+/// `order` ties ω to the speed (ω = order · Ω, `parameter = "speed"`).
 fn run_response(
     model: &crate::models::MechanicalModel,
     a: &AnalysisSpec,
     (param, from, to, omega): (ParamId, f64, f64, f64),
+    order: Option<usize>,
     out: &mut Staged,
     earlier: &mut super::run_time::Earlier,
     progress: &mut dyn Observer,
@@ -351,17 +361,37 @@ fn run_response(
         csv: &mut csv,
         response_dof: a.common.response_dof,
     };
-    let curve = continue_response(
-        model.clone(),
-        &a.harmonic(),
-        &a.common.continuation,
-        param,
-        from,
-        to,
-        omega,
-        a.common.response_dof,
-        &mut obs,
-    );
+    let mut model = model.clone();
+    let curve = match order {
+        Some(order) => crate::harmonic::response::continue_in_speed(
+            model,
+            &a.harmonic(),
+            &a.common.continuation,
+            from,
+            to,
+            order,
+            a.common.response_dof,
+            &mut obs,
+        ),
+        None => {
+            if model.synchronous_omega().is_some() {
+                // A continuation at fixed ω on a model whose unbalance turns with the rotor:
+                // the speed is ω.
+                model.set_speed(omega);
+            }
+            continue_response(
+                model,
+                &a.harmonic(),
+                &a.common.continuation,
+                param,
+                from,
+                to,
+                omega,
+                a.common.response_dof,
+                &mut obs,
+            )
+        }
+    };
     finish_curve(name, out, (&csv_path, csv.error.take()), curve, earlier)
 }
 

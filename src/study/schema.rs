@@ -54,11 +54,12 @@ pub struct MechanicalSpec {
     pub damping: Option<Vec<Vec<f64>>>,
     /// Stiffness matrix [N/m], symmetric.
     pub stiffness: Vec<Vec<f64>>,
-    /// Local nonlinear elements (dispatched on their own `kind`).
+    /// Local nonlinear elements and loads (dispatched on their own `kind`).
     #[serde(skip)]
-    pub nonlinear: Vec<ElementSpec>,
-    /// The harmonic excitation.
-    pub forcing: ForcingSpec,
+    pub attached: super::composed::Attached,
+    /// The harmonic excitation (zero when omitted: a model loaded by `loads` only).
+    #[serde(default)]
+    pub forcing: Option<ForcingSpec>,
 }
 
 /// m x'' + c x' + k x + γ x³ = F cos(ω t).
@@ -99,15 +100,31 @@ pub struct ElementSpec {
     pub law: ElementLaw,
 }
 
+/// A DOF named by its index or by its label (`node3.x` on a rotor; `q3` on a matrix model).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum DofRef {
+    /// Global index.
+    Index(usize),
+    /// Label.
+    Label(String),
+}
+
 /// The attachment keys every element has.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AttachmentSpec {
     /// Grounded on this DOF.
-    pub dof: Option<usize>,
-    /// Between these two DOFs.
-    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
-    pub dofs: Option<[usize; 2]>,
+    pub dof: Option<DofRef>,
+    /// Between these two DOFs (scalar elements), or the element's DOFs in order.
+    pub dofs: Option<Vec<DofRef>>,
+    /// The x–y pair of this rotor node (rotor elements).
+    pub node: Option<usize>,
+}
+
+impl AttachmentSpec {
+    /// The keys an attachment takes.
+    pub const KEYS: [&'static str; 3] = ["dof", "dofs", "node"];
 }
 
 /// Element force laws (δ the relative displacement).
@@ -121,6 +138,9 @@ pub enum ElementLaw {
     UnilateralSpring(UnilateralSpringSpec),
     /// `quadratic_damper`: f = coefficient · δ̇ |δ̇| [N].
     QuadraticDamper(QuadraticDamperSpec),
+    /// The rotor elements of [`super::composed`]: `rub`, `ball_bearing`, `polynomial`,
+    /// `isotropic_cubic`.
+    Rotor(super::composed::RotorElementSpec),
 }
 
 /// Keys of `cubic_spring`.
@@ -242,8 +262,23 @@ pub enum AnalysisKind {
 #[serde(deny_unknown_fields)]
 pub struct FrfSpec {
     /// [from, to] excitation frequency range [rad/s], 0 < from < to.
-    #[serde(deserialize_with = "super::fixed::exact")]
-    pub omega: [f64; 2],
+    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
+    pub omega: Option<[f64; 2]>,
+    /// `"speed"`: the synchronous response continued in the spin speed Ω (ω = order · Ω),
+    /// instead of `omega`.
+    pub parameter: Option<String>,
+    /// [from, to] speed range [rad/s] with `parameter = "speed"`.
+    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
+    pub range: Option<[f64; 2]>,
+    /// ω = order · Ω (default 1; an unbalance turns at order 1).
+    pub order: Option<usize>,
+}
+
+impl FrfSpec {
+    /// The continued parameter's name: `omega` or `speed`.
+    pub fn parameter_name(&self) -> &str {
+        self.parameter.as_deref().unwrap_or("omega")
+    }
 }
 
 /// Keys of `continuation`.
@@ -357,7 +392,7 @@ pub fn parse(src: &Source<'_>) -> Result<StudyFile, StudyError> {
 }
 
 /// Deserialises `value` (found at `path`) into `T`, positioning serde's error.
-fn deserialize<T: DeserializeOwned>(
+pub(super) fn deserialize<T: DeserializeOwned>(
     src: &Source<'_>,
     value: Value,
     path: &[Seg],
@@ -430,20 +465,22 @@ fn parse_model(src: &Source<'_>, value: Value) -> Result<ModelSpec, StudyError> 
             t.rest(),
             &path,
         )?)),
-        "rotor" => Ok(ModelSpec::Rotor(deserialize(src, t.rest(), &path)?)),
-        "ross" => Ok(ModelSpec::Ross(deserialize(src, t.rest(), &path)?)),
+        "rotor" => {
+            let attached = parse_attached(src, &mut t)?;
+            let mut spec: super::rotor::RotorSpec = deserialize(src, t.rest(), &path)?;
+            spec.attached = attached;
+            Ok(ModelSpec::Rotor(spec))
+        }
+        "ross" => {
+            let attached = parse_attached(src, &mut t)?;
+            let mut spec: super::ross::RossSpec = deserialize(src, t.rest(), &path)?;
+            spec.attached = attached;
+            Ok(ModelSpec::Ross(spec))
+        }
         "mechanical" => {
-            let elements = t.table.remove("nonlinear");
+            let attached = parse_attached(src, &mut t)?;
             let mut spec: MechanicalSpec = deserialize(src, t.rest(), &path)?;
-            if let Some(list) = elements {
-                let epath = [Seg::from("model"), Seg::from("nonlinear")];
-                let Value::Array(list) = list else {
-                    return Err(src.at(&epath, "expected a list of element tables"));
-                };
-                for (e, v) in list.into_iter().enumerate() {
-                    spec.nonlinear.push(parse_element(src, v, e)?);
-                }
-            }
+            spec.attached = attached;
             Ok(ModelSpec::Mechanical(spec))
         }
         other => Err(unknown_kind(
@@ -455,10 +492,48 @@ fn parse_model(src: &Source<'_>, value: Value) -> Result<ModelSpec, StudyError> 
     }
 }
 
+/// Takes the model's `nonlinear = [...]` and `loads = [...]` lists out of its table.
+fn parse_attached(
+    src: &Source<'_>,
+    t: &mut Tagged,
+) -> Result<super::composed::Attached, StudyError> {
+    let mut attached = super::composed::Attached::default();
+    for key in ["nonlinear", "loads"] {
+        let Some(list) = t.table.remove(key) else {
+            continue;
+        };
+        let lpath = [Seg::from("model"), Seg::from(key)];
+        let Value::Array(list) = list else {
+            return Err(src.at(&lpath, format!("expected a list of {key} tables")));
+        };
+        for (e, v) in list.into_iter().enumerate() {
+            if key == "nonlinear" {
+                attached.nonlinear.push(parse_element(src, v, e)?);
+            } else {
+                let path = [Seg::from("model"), Seg::from("loads"), Seg::from(e)];
+                let t = tagged(src, v, &path, "a load")?;
+                let rest = Value::InlineTable(t.table.clone());
+                let load = super::composed::parse_load(src, &t.kind, rest, &path).unwrap_or_else(
+                    || {
+                        Err(unknown_kind(
+                            src,
+                            &path,
+                            &t.kind,
+                            super::composed::LOAD_KINDS,
+                        ))
+                    },
+                )?;
+                attached.loads.push(load);
+            }
+        }
+    }
+    Ok(attached)
+}
+
 fn parse_element(src: &Source<'_>, value: Value, e: usize) -> Result<ElementSpec, StudyError> {
     let path = [Seg::from("model"), Seg::from("nonlinear"), Seg::from(e)];
     let mut t = tagged(src, value, &path, "a nonlinear element")?;
-    let attachment = deserialize(src, t.take(&["dof", "dofs"]), &path)?;
+    let attachment = deserialize(src, t.take(&AttachmentSpec::KEYS), &path)?;
     let kind = t.kind.clone();
     let rest = t.rest();
     let law = match kind.as_str() {
@@ -466,14 +541,21 @@ fn parse_element(src: &Source<'_>, value: Value, e: usize) -> Result<ElementSpec
         "polynomial_spring" => ElementLaw::PolynomialSpring(deserialize(src, rest, &path)?),
         "unilateral_spring" => ElementLaw::UnilateralSpring(deserialize(src, rest, &path)?),
         "quadratic_damper" => ElementLaw::QuadraticDamper(deserialize(src, rest, &path)?),
-        other => {
-            return Err(unknown_kind(
-                src,
-                &path,
-                other,
-                "`cubic_spring`, `polynomial_spring`, `unilateral_spring`, `quadratic_damper`",
-            ))
-        }
+        other => match super::composed::parse_element(src, other, rest, &path) {
+            Some(spec) => ElementLaw::Rotor(spec?),
+            None => {
+                return Err(unknown_kind(
+                    src,
+                    &path,
+                    other,
+                    &format!(
+                        "`cubic_spring`, `polynomial_spring`, `unilateral_spring`, \
+                         `quadratic_damper`, {}",
+                        super::composed::ELEMENT_KINDS
+                    ),
+                ))
+            }
+        },
     };
     Ok(ElementSpec { attachment, law })
 }

@@ -30,6 +30,13 @@ pub struct StateSpace<S: SecondOrderSystem> {
     scratch: ElementScratch,
 }
 
+/// Whether some harmonic k ≥ 1 of ω has a non-zero amplitude.
+fn is_forced<S: SecondOrderSystem>(sys: &S) -> bool {
+    sys.forcing()
+        .iter()
+        .any(|h| h.harmonic >= 1 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0))
+}
+
 /// Copies `m` into `v` row-major (reusing its storage).
 fn row_major_into(m: &faer::Mat<f64>, v: &mut Vec<f64>) {
     let (r, c) = (m.nrows(), m.ncols());
@@ -55,7 +62,7 @@ impl<S: SecondOrderSystem> StateSpace<S> {
                 return Err(format!("{name} matrix is not {n} × {n}"));
             }
         }
-        let forced = sys.forcing().iter().any(|h| h.harmonic >= 1);
+        let forced = is_forced(&sys);
         if !omega.is_finite() || omega < 0.0 || (forced && omega == 0.0) {
             return Err(format!(
                 "omega: expected a finite excitation frequency > 0 [rad/s], got {omega}"
@@ -108,7 +115,7 @@ impl<S: SecondOrderSystem> StateSpace<S> {
             }
             row_major_into(self.sys.mass(), &mut self.m);
         }
-        self.forced = self.sys.forcing().iter().any(|h| h.harmonic >= 1);
+        self.forced = is_forced(&self.sys);
         Ok(())
     }
 
@@ -198,7 +205,7 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
 
     fn param(&self, id: &ParamId) -> Option<f64> {
         if id.is_omega() {
-            Some(self.omega)
+            Some(self.sys.synchronous_omega().unwrap_or(self.omega))
         } else {
             self.sys.param(id)
         }
@@ -207,16 +214,26 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
     /// Sets ω or a system parameter (then K, C and, if it changed, M⁻¹ are refreshed; a change
     /// that makes M singular is refused and returns false).
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
-        if id.is_omega() {
+        let synchronous = self.sys.synchronous_omega().is_some();
+        if id.is_omega() && !synchronous {
             if !value.is_finite() || value <= 0.0 {
                 return false;
             }
             self.omega = value;
             return true;
         }
+        // On a system whose loads turn with the rotor, ω is the spin speed: either name sets it.
+        let id = &if id.is_omega() {
+            ParamId("speed".into())
+        } else {
+            id.clone()
+        };
         let old = self.sys.param(id);
         if !self.sys.set_param(id, value) {
             return false;
+        }
+        if let Some(w) = self.sys.synchronous_omega() {
+            self.omega = w;
         }
         if self.refresh().is_ok() {
             return true;

@@ -1,0 +1,284 @@
+//! Rotors in the nonlinear spine: composed models (structure + elements + loads) from study
+//! files, continued in the spin speed by harmonic balance with ω = Ω, against references the
+//! harmonic balance does not produce.
+
+mod support;
+
+use whirl::continuation::ContinuationOptions;
+use whirl::harmonic::response::continue_in_speed;
+use whirl::harmonic::HarmonicOptions;
+use whirl::models::MechanicalModel;
+use whirl::system::Silent;
+
+fn model(text: &str) -> MechanicalModel {
+    let study = whirl::study::resolve("test.toml", text).unwrap_or_else(|e| panic!("{e}"));
+    study.model.matrix().expect("a composed model").clone()
+}
+
+fn studies(name: &str) -> String {
+    std::fs::read_to_string(format!(
+        "{}/studies/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+/// (c₁, s₁) of `dof` in an HB state with `n` DOFs: x = c₁ cos Ωt + s₁ sin Ωt + …
+fn first_harmonic(state: &[f64], n: usize, dof: usize) -> (f64, f64) {
+    (state[n + dof], state[2 * n + dof])
+}
+
+/// A two-disk FE rotor (Friswell et al. 2010, Example 5.9.2, six elements: 28 DOF) with
+/// elements that never act — a rub whose clearance the orbit never reaches and an isotropic
+/// cubic of coefficient 0 — and an unbalance at the second disk. Harmonic balance in speed must
+/// reproduce the linear `unbalance_response` (one sparse complex solve per speed, an independent
+/// path through the same matrices) at every continuation point: to 1e-8 of the largest
+/// response, the HB Newton tolerance (1e-10 scaled) and the rounding of a 196-unknown dense LU.
+#[test]
+fn zero_strength_elements_reproduce_the_linear_unbalance_response() {
+    let text = r#"
+name = "lin"
+[model]
+kind = "rotor"
+material = { density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }
+shaft = [ { length = 1.5, outer_diameter = 0.05, elements = 6 } ]
+disks = [
+  { node = 2, width = 0.07, outer_diameter = 0.28, inner_diameter = 0.05 },
+  { node = 4, width = 0.07, outer_diameter = 0.35, inner_diameter = 0.05 },
+]
+bearings = [
+  { node = 0, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
+  { node = 6, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
+]
+nonlinear = [
+  { kind = "rub", node = 4, clearance = 1e-2, stiffness = 1e8, friction = 0.2, radius = 0.025 },
+  { kind = "isotropic_cubic", dofs = ["node2.x", "node2.y"], coefficient = 0.0 },
+]
+loads = [ { kind = "unbalance", node = 4, magnitude = 1e-4, phase = 0.3 } ]
+[[analysis]]
+name = "hb"
+kind = "frf"
+parameter = "speed"
+range = [10.0, 400.0]
+"#;
+    let m = model(text);
+    let n = whirl::system::SecondOrderSystem::ndof(&m);
+    let rotor = match m.structure() {
+        whirl::models::Structure::Rotor(r) => r.as_ref().clone(),
+        _ => panic!("a rotor structure"),
+    };
+    let opts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let hb = HarmonicOptions {
+        harmonics: 2,
+        ..Default::default()
+    };
+    let curve = continue_in_speed(m, &hb, &opts, 10.0, 400.0, 1, 16, &mut Silent);
+    assert!(curve.status.is_success(), "{:?}", curve.status);
+    let speeds: Vec<f64> = curve.points.iter().map(|p| p.parameter).collect();
+    let unbalance = whirl::modal::unbalance::Unbalance {
+        node: 4,
+        magnitude: 1e-4,
+        phase: 0.3,
+    };
+    let lin = whirl::modal::unbalance::unbalance_response(&rotor, &[unbalance], &speeds, &[4]);
+    let peak = lin
+        .points
+        .iter()
+        .map(|p| p.responses[0].major)
+        .fold(0.0, f64::max);
+    let (x, y) = (16, 17);
+    let mut worst: f64 = 0.0;
+    for (p, l) in curve.points.iter().zip(&lin.points) {
+        let r = &l.responses[0];
+        // x = |X| cos(Ωt + arg X) = |X| cos(arg X) cos Ωt − |X| sin(arg X) sin Ωt.
+        for (dof, amp, phase) in [(x, r.x_amplitude, r.x_phase), (y, r.y_amplitude, r.y_phase)] {
+            let (c, s) = first_harmonic(&p.coefficients, n, dof);
+            worst = worst
+                .max((c - amp * phase.cos()).abs())
+                .max((s + amp * phase.sin()).abs());
+        }
+        // No other harmonic and no mean: the model is linear.
+        let other = p.coefficients[..n]
+            .iter()
+            .chain(&p.coefficients[3 * n..])
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(other < 1e-12 * peak, "{other}");
+    }
+    println!(
+        "{} points, peak {peak:.3e} m, worst difference {worst:.2e} m",
+        curve.points.len()
+    );
+    assert!(worst < 1e-8 * peak, "{worst:e} vs peak {peak:e}");
+}
+
+/// G(u, Ω) = u[(k − mΩ² + γu)² + (cΩ)²] − (m e Ω²)², u = r²: the exact circular whirl of the
+/// isotropic Duffing rotor under its unbalance (studies/isotropic_duffing_rotor.toml).
+fn duffing_rotor_g(u: f64, w: f64) -> (f64, f64) {
+    let (m, c, k, g, me) = (10.0, 200.0, 1.0e6, 1.0e13, 1.0e-4);
+    let d = k - m * w * w + g * u;
+    let f = me * w * w;
+    let val = u * (d * d + (c * w).powi(2)) - f * f;
+    let du = d * d + (c * w).powi(2) + 2.0 * u * d * g;
+    (val, du)
+}
+
+/// The bundled isotropic Duffing rotor: every HB point on the exact circular orbit (relative
+/// residual of the cubic ≤ 1e-9: the orbit is exact for any H, so only the Newton tolerance
+/// and rounding remain), and both located jump speeds at the double roots of the cubic —
+/// G = ∂G/∂u = 0, solved by Newton in (u, Ω) here, independently of the continuation — to
+/// 1e-7 relative (the event tolerance 1e-9 in scaled arclength, about 1e-8 of the range).
+#[test]
+fn isotropic_duffing_rotor_matches_its_exact_orbit_and_jump_speeds() {
+    let m = model(&studies("isotropic_duffing_rotor"));
+    let hb = HarmonicOptions {
+        harmonics: 3,
+        ..Default::default()
+    };
+    let curve = continue_in_speed(
+        m,
+        &hb,
+        &ContinuationOptions::default(),
+        150.0,
+        700.0,
+        1,
+        0,
+        &mut Silent,
+    );
+    assert!(curve.status.is_success(), "{:?}", curve.status);
+    for p in &curve.points {
+        let (cx, sx) = first_harmonic(&p.coefficients, 2, 0);
+        let (cy, sy) = first_harmonic(&p.coefficients, 2, 1);
+        let u = cx * cx + sx * sx;
+        // Circular forward whirl: |y| = |x| and y lags x by a quarter turn.
+        assert!((cy * cy + sy * sy - u).abs() < 1e-9 * u);
+        let (g, _) = duffing_rotor_g(u, p.parameter);
+        let force2 = (1.0e-4 * p.parameter * p.parameter).powi(2);
+        assert!(g.abs() < 1e-9 * force2, "{} {g:e}", p.parameter);
+    }
+    let folds: Vec<_> = curve.events.iter().filter(|e| e.kind == "fold").collect();
+    assert_eq!(folds.len(), 2);
+    for f in folds {
+        let p = &curve.points[f.point];
+        let (cx, sx) = first_harmonic(&p.coefficients, 2, 0);
+        let (mut u, mut w) = (cx * cx + sx * sx, f.parameter);
+        for _ in 0..50 {
+            // Newton on (G, ∂G/∂u) = 0 with a finite-difference Jacobian of the pair.
+            let h = duffing_rotor_g;
+            let (g, gu) = h(u, w);
+            let (eu, ew) = (1e-6 * u, 1e-6 * w);
+            let (gp, gup) = h(u + eu, w);
+            let (gq, guq) = h(u, w + ew);
+            let j = [
+                [(gp - g) / eu, (gq - g) / ew],
+                [(gup - gu) / eu, (guq - gu) / ew],
+            ];
+            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+            let du = (g * j[1][1] - gu * j[0][1]) / det;
+            let dw = (j[0][0] * gu - j[1][0] * g) / det;
+            u -= du;
+            w -= dw;
+            if dw.abs() < 1e-13 * w {
+                break;
+            }
+        }
+        let err = (f.parameter - w).abs() / w;
+        println!("fold at {:.9} rad/s, exact {w:.9}: {err:.1e}", f.parameter);
+        assert!(err < 1e-7, "{} vs {w}", f.parameter);
+    }
+}
+
+/// Full annular rub of a Jeffcott rotor (studies/jeffcott_rub.toml): in contact all round, the
+/// synchronous whirl is an exact circle z = r e^{i(Ωt+ψ)} and the contact force is constant in
+/// the whirling frame, N (1 + i μ) z / r with N = k_c (r − δ) (the closed form of Black 1968,
+/// Childs 1993 §10.3, Muszynska 2005 §5.3 for the synchronous full rub with friction):
+///
+///   r · |k − mΩ² + k_c (1 − δ/r) + i (cΩ + μ k_c (1 − δ/r))| = m e Ω².
+///
+/// Every HB point beyond the clearance satisfies it to 1e-8 relative (no AFT error: the
+/// element force is constant along the circle; the loosest point is the corner of the branch
+/// where contact begins, r = δ to 1e-13, 4e-9 off), and below the clearance the linear one.
+#[test]
+fn full_annular_rub_matches_the_closed_form() {
+    let m = model(&studies("jeffcott_rub"));
+    let hb = HarmonicOptions {
+        harmonics: 5,
+        samples: 256,
+        ..Default::default()
+    };
+    let opts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let curve = continue_in_speed(m, &hb, &opts, 150.0, 700.0, 1, 0, &mut Silent);
+    assert!(curve.status.is_success(), "{:?}", curve.status);
+    let (mass, c, k, kc, mu, gap, me) = (10.0, 100.0, 1.0e6, 1.0e7, 0.1, 2.0e-4, 2.0e-4);
+    let mut in_contact = 0;
+    for p in &curve.points {
+        let w = p.parameter;
+        let (cx, sx) = first_harmonic(&p.coefficients, 2, 0);
+        let r = (cx * cx + sx * sx).sqrt();
+        let a = if r > gap { kc * (1.0 - gap / r) } else { 0.0 };
+        in_contact += usize::from(r > gap);
+        let lhs = r * ((k - mass * w * w + a).powi(2) + (c * w + mu * a).powi(2)).sqrt();
+        let rhs = me * w * w;
+        assert!((lhs - rhs).abs() < 1e-8 * rhs, "Ω = {w}: {lhs} vs {rhs}");
+    }
+    assert!(in_contact > 20, "{in_contact} points in contact");
+}
+
+/// Bad composed models are refused at their key, nothing written (exit 2).
+#[test]
+fn bad_elements_and_loads_are_located() {
+    let rotor = r#"name = "r"
+[model]
+kind = "rotor"
+material = { density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }
+shaft = [ { length = 1.0, outer_diameter = 0.05, elements = 4 } ]
+bearings = [ { node = 0, kxx = 1e6, kyy = 1e6 }, { node = 4, kxx = 1e6, kyy = 1e6 } ]
+"#;
+    let frf = "[[analysis]]\nname = \"f\"\nkind = \"frf\"\nparameter = \"speed\"\nrange = [10.0, 100.0]\n";
+    let unb = "loads = [ { kind = \"unbalance\", node = 2, magnitude = 1e-4 } ]\n";
+    let cases = vec![
+        (
+            format!("{rotor}nonlinear = [ {{ kind = \"rub\", node = 9, clearance = 1e-4, stiffness = 1e7 }} ]\n{unb}{frf}"),
+            "7:38".to_string(),
+            "node 9 does not exist",
+        ),
+        (
+            format!("{rotor}nonlinear = [ {{ kind = \"rub\", node = 2, clearance = -1e-4, stiffness = 1e7 }} ]\n{unb}{frf}"),
+            "7:53".to_string(),
+            "clearance [m] ≥ 0",
+        ),
+        (
+            format!("{rotor}loads = [ {{ kind = \"unbalance\", node = 5, magnitude = 1e-4 }} ]\n{frf}"),
+            "7:40".to_string(),
+            "node 5 does not exist",
+        ),
+        (
+            format!("{rotor}nonlinear = [ {{ kind = \"cubic_spring\", dof = \"node7.x\", coefficient = 1.0 }} ]\n{unb}{frf}"),
+            "7:46".to_string(),
+            "unknown DOF `node7.x`",
+        ),
+        (
+            format!("{rotor}loads = [ {{ kind = \"wind\" }} ]\n{frf}"),
+            "7:20".to_string(),
+            "unknown kind `wind`",
+        ),
+        (
+            format!(
+                "name = \"m\"\n[model]\nkind = \"duffing\"\ndamping = 0.1\nstiffness = 1.0\ncubic = 0.1\nforce = 0.1\n{frf}"
+            ),
+            "11:13".to_string(),
+            "no spin `speed`",
+        ),
+        (
+            format!("{rotor}{unb}[[analysis]]\nname = \"f\"\nkind = \"frf\"\nomega = [10.0, 100.0]\n"),
+            "11:9".to_string(),
+            "expected `parameter = \"speed\"`",
+        ),
+    ];
+    support::assert_rejected(&cases);
+}
