@@ -182,6 +182,18 @@ pub trait SecondOrderSystem {
         Spin::default()
     }
 
+    /// Brings the speed-dependent matrices to the spin at time `t` [s] when the system follows
+    /// a prescribed speed history (a run-up); returns whether K or C changed (callers holding
+    /// copies re-read them). Systems at a steady speed return false.
+    fn follow_spin(&mut self, _t: f64) -> bool {
+        false
+    }
+
+    /// Whether the speed follows a prescribed history (then the motion is not periodic).
+    fn speed_profiled(&self) -> bool {
+        false
+    }
+
     /// The excitation frequency [rad/s] the system imposes itself, when its loads turn with
     /// the rotor (an unbalance: ω = Ω); `None` when ω is the analysis's choice.
     fn synchronous_omega(&self) -> Option<f64> {

@@ -282,3 +282,107 @@ bearings = [ { node = 0, kxx = 1e6, kyy = 1e6 }, { node = 4, kxx = 1e6, kyy = 1e
     ];
     support::assert_rejected(&cases);
 }
+
+/// The Jeffcott rotor of studies/jeffcott_run_up.toml run up from rest at α [rad/s²]:
+/// whirl's state-space form with the speed profile, integrated by Dormand–Prince, returns
+/// x(t) at every 1 ms. The reference is an independent classical RK4 written here on
+/// m ẍ + c ẋ + k x = m e (θ̇² cos θ + θ̈ sin θ), θ = α t²/2 (and y), 20 steps per ms.
+fn run_up(alpha: f64, t_end: f64) -> (Vec<f64>, Vec<f64>) {
+    use faer::Mat;
+    use whirl::models::{Load, Loads, SpeedProfile};
+    use whirl::system::FirstOrderSystem;
+    let (m, c, k, me) = (10.0, 100.0, 1.0e6, 2.0e-4);
+    let diag = |v: f64| Mat::from_fn(2, 2, |i, j| if i == j { v } else { 0.0 });
+    let loads = Loads {
+        list: vec![Load::Unbalance {
+            x: 0,
+            y: 1,
+            magnitude: me,
+            phase: 0.0,
+        }],
+    };
+    let profile = SpeedProfile::Ramp {
+        from: 0.0,
+        to: alpha * t_end,
+        duration: t_end,
+    };
+    let model = MechanicalModel::new(diag(m), diag(c), diag(k), Vec::new(), vec![0.0; 2])
+        .with_loads(loads, 0.0)
+        .with_profile(profile);
+    let mut sys = whirl::time::StateSpace::new(model, alpha * t_end).unwrap();
+    let opts = whirl::time::IntegratorOptions {
+        rtol: 1e-11,
+        atol: 1e-15,
+        ..Default::default()
+    };
+    let mut dp = whirl::time::Dopri5::new(sys.dim(), opts);
+    dp.init(&mut sys, 0.0, &[0.0; 4]);
+    let samples = (t_end * 1000.0).round() as usize;
+    let mut ours = Vec::with_capacity(samples);
+    for i in 1..=samples {
+        assert!(dp.integrate_to(&mut sys, i as f64 * 1e-3).is_success());
+        ours.push(dp.x()[0]);
+    }
+    // Independent RK4 on (x, y, ẋ, ẏ).
+    let f = |t: f64, s: &[f64; 4]| -> [f64; 4] {
+        let (th, w) = (0.5 * alpha * t * t, alpha * t);
+        let fx = me * (w * w * th.cos() + alpha * th.sin());
+        let fy = me * (w * w * th.sin() - alpha * th.cos());
+        [
+            s[2],
+            s[3],
+            (fx - c * s[2] - k * s[0]) / m,
+            (fy - c * s[3] - k * s[1]) / m,
+        ]
+    };
+    let (mut s, h) = ([0.0; 4], 1e-3 / 20.0);
+    let mut reference = Vec::with_capacity(samples);
+    for i in 0..samples {
+        for j in 0..20 {
+            let t = (i * 20 + j) as f64 * h;
+            let k1 = f(t, &s);
+            let a = |k: &[f64; 4], d: f64| std::array::from_fn::<f64, 4, _>(|r| s[r] + d * k[r]);
+            let k2 = f(t + 0.5 * h, &a(&k1, 0.5 * h));
+            let k3 = f(t + 0.5 * h, &a(&k2, 0.5 * h));
+            let k4 = f(t + h, &a(&k3, h));
+            for r in 0..4 {
+                s[r] += h / 6.0 * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r]);
+            }
+        }
+        reference.push(s[0]);
+    }
+    (ours, reference)
+}
+
+/// Run-up through the critical speed (ω_n = 316.2 rad/s, ζ = 1.6 %): whirl's integration
+/// with the speed profile equals the independent RK4 to 1e-7 of the peak (RK4's own error
+/// at 20 steps per ms, ~(ω h)⁴ with ω h ≈ 0.03, dominates); the transient peak comes after
+/// the critical speed and below the steady resonance peak m e ω_n/c, and falls as the rate
+/// grows while its speed rises (Lewis 1932; Genta 2005 §4.9) — α = 50 and 200 rad/s²
+/// (measured: 5.27e-4 m at 326 rad/s, 3.94e-4 m at 340 rad/s; steady 6.32e-4 m; RK4 1e-11).
+#[test]
+fn run_up_matches_an_independent_integration_and_peaks_late() {
+    let wn: f64 = (1.0e6f64 / 10.0).sqrt();
+    let steady_peak = 2.0e-4 * wn * wn / (100.0 * wn);
+    let mut peaks = Vec::new();
+    for alpha in [50.0, 200.0] {
+        let t_end = 600.0 / alpha;
+        let (ours, reference) = run_up(alpha, t_end);
+        let peak = ours.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let worst = ours
+            .iter()
+            .zip(&reference)
+            .fold(0.0f64, |a, (x, r)| a.max((x - r).abs()));
+        let at = ours.iter().position(|v| v.abs() == peak).unwrap();
+        let speed_at_peak = alpha * (at + 1) as f64 * 1e-3;
+        println!(
+            "α = {alpha}: peak {peak:.4e} m at Ω = {speed_at_peak:.1} rad/s (steady {steady_peak:.4e}), \
+             vs RK4 {worst:.1e}"
+        );
+        assert!(worst < 1e-7 * peak, "{worst:e}");
+        assert!(speed_at_peak > wn && peak < steady_peak);
+        peaks.push((peak, speed_at_peak));
+    }
+    // Faster: lower and later.
+    assert!(peaks[1].0 < peaks[0].0 && peaks[1].1 > peaks[0].1);
+}

@@ -12,6 +12,7 @@
 //! plus any aliases a shorthand model declares (the Duffing oscillator's `cubic`, `force`, …).
 
 use super::loads::Loads;
+use super::speed_profile::SpeedProfile;
 use crate::fe::Rotor;
 use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem, Spin};
 use faer::Mat;
@@ -40,6 +41,8 @@ pub struct MechanicalModel {
     /// Spin speed Ω [rad/s] (the rotor's, or the unbalances' on a dense structure).
     speed: f64,
     has_speed: bool,
+    /// A prescribed speed history (run-up), followed in the time domain.
+    profile: Option<SpeedProfile>,
     /// Unscaled forcing vector per DOF [N] and the harmonic of ω it acts at.
     force_shape: Vec<f64>,
     force_harmonic: usize,
@@ -56,6 +59,7 @@ impl Clone for MechanicalModel {
             loads: self.loads.clone(),
             speed: self.speed,
             has_speed: self.has_speed,
+            profile: self.profile,
             force_shape: self.force_shape.clone(),
             force_harmonic: self.force_harmonic,
             force_scale: self.force_scale,
@@ -95,6 +99,7 @@ impl MechanicalModel {
             loads: Loads::default(),
             speed: 0.0,
             has_speed: false,
+            profile: None,
             force_shape: force,
             force_harmonic: 1,
             force_scale: 1.0,
@@ -122,6 +127,7 @@ impl MechanicalModel {
             loads,
             speed,
             has_speed: true,
+            profile: None,
             force_shape: vec![0.0; n],
             force_harmonic: 1,
             force_scale: 1.0,
@@ -138,6 +144,14 @@ impl MechanicalModel {
         self.loads = loads;
         self.speed = speed;
         self.update_forcing();
+        self
+    }
+
+    /// Follows the speed history `profile` in the time domain (the speed starts at its
+    /// value at t = 0).
+    pub fn with_profile(mut self, profile: SpeedProfile) -> Self {
+        self.set_speed(profile.spin(0.0).speed);
+        self.profile = Some(profile);
         self
     }
 
@@ -247,10 +261,33 @@ impl SecondOrderSystem for MechanicalModel {
         }
     }
     fn spin(&self, t: f64) -> Spin {
-        Spin::steady(self.speed, t)
+        match &self.profile {
+            Some(p) => p.spin(t),
+            None => Spin::steady(self.speed, t),
+        }
+    }
+    fn follow_spin(&mut self, t: f64) -> bool {
+        let Some(p) = self.profile else {
+            return false;
+        };
+        let w = p.spin(t).speed;
+        if w == self.speed {
+            return false;
+        }
+        self.speed = w;
+        match &mut self.structure {
+            Structure::Rotor(r) => {
+                r.set_speed(w);
+                true
+            }
+            Structure::Dense { .. } => false,
+        }
+    }
+    fn speed_profiled(&self) -> bool {
+        self.profile.is_some()
     }
     fn synchronous_omega(&self) -> Option<f64> {
-        self.loads.has_unbalance().then_some(self.speed)
+        (self.loads.has_unbalance() && self.profile.is_none()).then_some(self.speed)
     }
     /// The scaled forcing vector at ω, harmonic loads at ω, unbalances at the spin (with its
     /// acceleration terms), constant loads.

@@ -6,11 +6,13 @@ pub mod loads;
 pub mod mechanical;
 pub mod nonlinear;
 pub mod spatial_pendulum;
+pub mod speed_profile;
 pub mod thin_walled_beam;
 
 pub use loads::{Load, Loads};
 pub use mechanical::{duffing, MechanicalModel, Structure};
 pub use spatial_pendulum::{SpatialPendulum, SpatialPendulumParams, SpinMode};
+pub use speed_profile::SpeedProfile;
 pub use thin_walled_beam::{
     BeamBoundary, BeamDirection, BeamField, BeamForcing, SectionProperties, SectionShape,
     ThinWalledBeam, ThinWalledBeamParams,

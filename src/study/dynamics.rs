@@ -50,10 +50,20 @@ impl Model {
     /// The first-order form at forcing frequency `omega` [rad/s] (required by forced matrix
     /// models; other models keep their own unless it is given).
     pub fn dynamics(&self, omega: Option<f64>) -> Result<Dynamics, String> {
+        self.dynamics_with(omega, None)
+    }
+
+    /// [`Model::dynamics`] following the speed history `profile` (composed models with a
+    /// speed only).
+    pub fn dynamics_with(
+        &self,
+        omega: Option<f64>,
+        profile: Option<crate::models::SpeedProfile>,
+    ) -> Result<Dynamics, String> {
         match self {
-            Model::Matrix(m) => composed_dynamics(m, omega),
+            Model::Matrix(m) => composed_dynamics(m, omega, profile),
             Model::Rotor(r) => match &r.dynamic {
-                Some(m) => composed_dynamics(m, omega),
+                Some(m) => composed_dynamics(m, omega, profile),
                 None => Err("rotors take the rotordynamic analyses".into()),
             },
             Model::ThinWalledBeam(b) => Ok(Dynamics::ThinWalledBeam(b.clone())),
@@ -70,8 +80,19 @@ impl Model {
 
 /// The state-space form of a composed model at ω = `omega` [rad/s]; on a model with an
 /// unbalance ω is the spin speed, so `omega` sets the speed.
-fn composed_dynamics(m: &MechanicalModel, omega: Option<f64>) -> Result<Dynamics, String> {
+fn composed_dynamics(
+    m: &MechanicalModel,
+    omega: Option<f64>,
+    profile: Option<crate::models::SpeedProfile>,
+) -> Result<Dynamics, String> {
     let mut m = m.clone();
+    if let Some(p) = profile {
+        // Not periodic: ω only sizes the time step checks (the top speed).
+        let top = p.top_speed();
+        let m = m.with_profile(p);
+        let omega = omega.unwrap_or(top).max(top).max(f64::MIN_POSITIVE);
+        return Ok(Dynamics::Matrix(StateSpace::new(m, omega)?));
+    }
     let forced = m
         .forcing()
         .iter()

@@ -38,8 +38,37 @@ pub fn dynamics<T>(model: &Model, t: &TimeAnalysis<T>) -> Result<Dynamics, (Vec<
         (None, Some(&w)) if model.synchronous() => Some(w),
         (w, _) => w,
     };
+    let profile = match t.time.speed_profile {
+        None => None,
+        Some(super::time_kinds::SpeedProfileSpec::Ramp { from, to, duration }) => {
+            let at = |k: &str| path!["speed_profile", k].to_vec();
+            for (k, v) in [("from", from), ("to", to)] {
+                if !(v.is_finite() && (0.0..=super::rotor::MAX_SPEED).contains(&v)) {
+                    return Err((
+                        at(k),
+                        format!("expected a speed in [0, 1e6] rad/s, found {v}"),
+                    ));
+                }
+            }
+            if !(duration.is_finite() && duration > 0.0) {
+                return Err((
+                    at("duration"),
+                    format!("expected a ramp duration > 0 [s] (a profile increasing in time), found {duration}"),
+                ));
+            }
+            if !model.matrix().is_some_and(|m| m.has_speed()) {
+                return Err((
+                    vec![Seg::from("speed_profile")],
+                    "this model has no spin `speed`; expected a `rotor` or `ross` model, or an \
+                     `unbalance` load"
+                        .into(),
+                ));
+            }
+            Some(crate::models::SpeedProfile::Ramp { from, to, duration })
+        }
+    };
     let mut d = model
-        .dynamics(omega)
+        .dynamics_with(omega, profile)
         .map_err(|m| (vec![Seg::from("omega")], m))?;
     if let Some(w) = t.time.omega {
         if !matches!(d, Dynamics::Matrix(_)) && !d.set_param(&ParamId::omega(), w) {

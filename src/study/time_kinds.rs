@@ -26,11 +26,34 @@ pub struct TimeSpec {
     pub initial_state: Option<Vec<f64>>,
     /// Integrator options (Dormand–Prince 5(4)); defaults per analysis (tighter for shooting).
     pub integrator: Option<IntegratorOptions>,
+    /// A prescribed spin-speed history (run-up / coast-down) on models with a speed.
+    pub speed_profile: Option<SpeedProfileSpec>,
 }
 
 impl TimeSpec {
     /// The keys taken out of an analysis table for this struct.
-    pub const KEYS: [&'static str; 4] = ["omega", "set", "initial_state", "integrator"];
+    pub const KEYS: [&'static str; 5] = [
+        "omega",
+        "set",
+        "initial_state",
+        "integrator",
+        "speed_profile",
+    ];
+}
+
+/// `speed_profile = { kind = "ramp", from, to, duration }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpeedProfileSpec {
+    /// Ω from `from` to `to` [rad/s] at constant acceleration over `duration` [s], then `to`.
+    Ramp {
+        /// Ω(0) [rad/s].
+        from: f64,
+        /// Final Ω [rad/s].
+        to: f64,
+        /// Ramp length [s].
+        duration: f64,
+    },
 }
 
 /// How long to integrate: in forcing periods or in seconds.

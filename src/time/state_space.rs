@@ -119,6 +119,14 @@ impl<S: SecondOrderSystem> StateSpace<S> {
         Ok(())
     }
 
+    /// Re-reads K(Ω), C(Ω) when the system follows a speed history and its speed moved.
+    fn follow_spin(&mut self, t: f64) {
+        if self.sys.follow_spin(t) {
+            row_major_into(self.sys.stiffness(), &mut self.k);
+            row_major_into(self.sys.damping(), &mut self.c);
+        }
+    }
+
     /// The wrapped mechanical system.
     pub fn system(&self) -> &S {
         &self.sys
@@ -139,6 +147,7 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
     }
 
     fn rhs_into(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+        self.follow_spin(t);
         let n = self.n;
         let (q, v) = x.split_at(n);
         self.sys.external_force_into(t, self.omega, &mut self.f);
@@ -168,6 +177,7 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
     }
 
     fn jacobian_into(&mut self, t: f64, x: &[f64], mut jac: MatMut<'_, f64>) {
+        self.follow_spin(t);
         let n = self.n;
         let (q, v) = x.split_at(n);
         let ctx = Context::of(&self.sys, t, self.omega);
@@ -199,8 +209,9 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         }
     }
 
+    /// 2π/ω when forced at a steady speed; `None` under a speed history (not periodic).
     fn forcing_period(&self) -> Option<f64> {
-        self.forced.then(|| 2.0 * std::f64::consts::PI / self.omega)
+        (self.forced && !self.sys.speed_profiled()).then(|| 2.0 * std::f64::consts::PI / self.omega)
     }
 
     fn param(&self, id: &ParamId) -> Option<f64> {
