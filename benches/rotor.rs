@@ -185,5 +185,103 @@ fn large_rotors(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(rotor, benches, ross_compressor, large_rotors);
+/// The composed model of a bundled study (resolved as `whirl run` does).
+fn study_model(name: &str) -> whirl::models::MechanicalModel {
+    let path = format!("{}/studies/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let study = whirl::study::load(std::path::Path::new(&path)).unwrap();
+    study.model.matrix().unwrap().clone()
+}
+
+/// Harmonic balance continued in speed (ω = Ω) with rotor elements: the Jeffcott rub of
+/// studies/jeffcott_rub.toml (H = 5, 256 AFT samples, Hill stability, located folds and NS
+/// points) and the 28-DOF two-disk FE rotor with a non-touching rub and an unbalance (H = 2,
+/// without stability: the dense Hill form of 2n(2H+1) = 280 is issue 12's).
+fn nonlinear_rotors(c: &mut Criterion) {
+    use whirl::continuation::ContinuationOptions;
+    use whirl::harmonic::response::continue_in_speed;
+    use whirl::harmonic::HarmonicOptions;
+    use whirl::system::Silent;
+    whirl::linalg::init_single_threaded();
+    let mut g = c.benchmark_group("nonlinear_rotor");
+    g.sample_size(10);
+    let rub = study_model("jeffcott_rub");
+    let hb = HarmonicOptions {
+        harmonics: 5,
+        samples: 256,
+        ..Default::default()
+    };
+    g.bench_function("jeffcott_rub_speed_H5_stability", |b| {
+        b.iter(|| {
+            let opts = ContinuationOptions::default();
+            black_box(continue_in_speed(
+                rub.clone(),
+                &hb,
+                &opts,
+                150.0,
+                700.0,
+                1,
+                0,
+                &mut Silent,
+            ))
+        })
+    });
+    let text = r#"name = "b"
+[model]
+kind = "rotor"
+material = { density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }
+shaft = [ { length = 1.5, outer_diameter = 0.05, elements = 6 } ]
+disks = [
+  { node = 2, width = 0.07, outer_diameter = 0.28, inner_diameter = 0.05 },
+  { node = 4, width = 0.07, outer_diameter = 0.35, inner_diameter = 0.05 },
+]
+bearings = [
+  { node = 0, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
+  { node = 6, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
+]
+nonlinear = [ { kind = "rub", node = 4, clearance = 1e-2, stiffness = 1e8, friction = 0.2, radius = 0.025 } ]
+loads = [ { kind = "unbalance", node = 4, magnitude = 1e-4 } ]
+[[analysis]]
+name = "hb"
+kind = "frf"
+parameter = "speed"
+range = [10.0, 400.0]
+"#;
+    let fe = whirl::study::resolve("b.toml", text)
+        .unwrap()
+        .model
+        .matrix()
+        .unwrap()
+        .clone();
+    let hb2 = HarmonicOptions {
+        harmonics: 2,
+        ..Default::default()
+    };
+    g.bench_function("two_disk_fe_28dof_speed_H2", |b| {
+        b.iter(|| {
+            let opts = ContinuationOptions {
+                stability: false,
+                ..Default::default()
+            };
+            black_box(continue_in_speed(
+                fe.clone(),
+                &hb2,
+                &opts,
+                10.0,
+                400.0,
+                1,
+                16,
+                &mut Silent,
+            ))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    rotor,
+    benches,
+    ross_compressor,
+    large_rotors,
+    nonlinear_rotors
+);
 criterion_main!(rotor);

@@ -386,3 +386,92 @@ fn run_up_matches_an_independent_integration_and_peaks_late() {
     // Faster: lower and later.
     assert!(peaks[1].0 < peaks[0].0 && peaks[1].1 > peaks[0].1);
 }
+
+/// The full-annular-rub branch of studies/jeffcott_rub.toml at Ω ≈ 400 rad/s (stable, in
+/// contact): the HB orbit's initial state, integrated over one period by Dormand–Prince,
+/// returns to itself (the circle is exact for any H: asserted to 1e-7 of its size, the
+/// integrator's tolerance; measured 1.4e-12), and Hill's Floquet multipliers equal the
+/// eigenvalues of the monodromy matrix of that orbit (variational equations of the shooting
+/// residual, an independent method) to 1e-9 (measured 1e-11; H = 5 resolves the exponents of
+/// a 2-DOF rotor far better than the 1e-9 asserted).
+#[test]
+fn rub_orbit_is_periodic_and_hill_matches_the_monodromy() {
+    use whirl::system::{FirstOrderSystem, ParamId};
+    let m = model(&studies("jeffcott_rub"));
+    let hb = HarmonicOptions {
+        harmonics: 5,
+        samples: 256,
+        ..Default::default()
+    };
+    let curve = continue_in_speed(
+        m.clone(),
+        &hb,
+        &ContinuationOptions::default(),
+        150.0,
+        700.0,
+        1,
+        0,
+        &mut Silent,
+    );
+    let p = curve
+        .points
+        .iter()
+        .filter(|p| p.stable == Some(true) && p.amplitude > 2.0e-4)
+        .min_by(|a, b| {
+            (a.parameter - 400.0)
+                .abs()
+                .total_cmp(&(b.parameter - 400.0).abs())
+        })
+        .expect("a stable point in contact");
+    let w = p.parameter;
+    let n = 2;
+    let x0: Vec<f64> = (0..n)
+        .map(|d| {
+            p.coefficients[d]
+                + (1..=5)
+                    .map(|k| p.coefficients[(2 * k - 1) * n + d])
+                    .sum::<f64>()
+        })
+        .chain((0..n).map(|d| {
+            (1..=5)
+                .map(|k| k as f64 * w * p.coefficients[2 * k * n + d])
+                .sum::<f64>()
+        }))
+        .collect();
+    let mut sys = whirl::time::StateSpace::new(m, w).unwrap();
+    assert!(sys.set_param(&ParamId("speed".into()), w));
+    let opts = whirl::time::ShootingOptions {
+        integrator: whirl::time::IntegratorOptions {
+            rtol: 1e-11,
+            atol: 1e-16,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut shooting =
+        whirl::time::Shooting::forced(sys, ParamId("speed".into()), 1, opts).unwrap();
+    let orbit = shooting.orbit(&x0, w, 1);
+    let end = &orbit.last().unwrap().1;
+    let size = x0[..n].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let gap = (0..n).fold(0.0f64, |a, i| a.max((end[i] - x0[i]).abs()));
+    let mono = shooting.monodromy(&x0, w).unwrap();
+    let mut ours: Vec<_> = whirl::linalg::eigenvalues(mono.as_ref()).unwrap();
+    let mut hill: Vec<_> = p
+        .multipliers
+        .iter()
+        .map(|z| whirl::linalg::C64::new(z[0], z[1]))
+        .collect();
+    let key = |z: &whirl::linalg::C64| (z.re * 1e6).round() * 1e3 + z.im;
+    ours.sort_by(|a, b| key(a).total_cmp(&key(b)));
+    hill.sort_by(|a, b| key(a).total_cmp(&key(b)));
+    println!(
+        "Ω = {w:.3}: orbit returns to {:.1e} of {size:.3e} m",
+        gap / size
+    );
+    println!("monodromy {ours:?}\nHill      {hill:?}");
+    assert!(gap < 1e-7 * size);
+    assert_eq!(ours.len(), hill.len());
+    for (a, b) in ours.iter().zip(&hill) {
+        assert!((a - b).norm() < 1e-9, "{a} vs {b}");
+    }
+}
