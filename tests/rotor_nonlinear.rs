@@ -279,6 +279,29 @@ bearings = [ { node = 0, kxx = 1e6, kyy = 1e6 }, { node = 4, kxx = 1e6, kyy = 1e
             "11:9".to_string(),
             "expected `parameter = \"speed\"`",
         ),
+        (
+            format!(
+                "name = \"m\"\n[model]\nkind = \"mechanical\"\nmass = [[1.0]]\nstiffness = [[1.0]]\n\
+                 loads = [ {{ kind = \"unbalance\", dofs = [0, 0], magnitude = 1e-3 }} ]\n{frf}"
+            ),
+            "6:40".to_string(),
+            "two different DOFs",
+        ),
+        (
+            format!(
+                "{rotor}{unb}[[analysis]]\nname = \"w\"\nkind = \"waterfall\"\nduration = 1.0\n"
+            ),
+            "10:8".to_string(),
+            "expected `speed_profile",
+        ),
+        (
+            format!(
+                "{rotor}{unb}[[analysis]]\nname = \"w\"\nkind = \"time_series\"\nduration = 1.0\n\
+                 speed_profile = {{ kind = \"ramp\", from = 0.0, to = 100.0, duration = 0.0 }}\n"
+            ),
+            "12:69".to_string(),
+            "ramp duration > 0",
+        ),
     ];
     support::assert_rejected(&cases);
 }
@@ -474,4 +497,31 @@ fn rub_orbit_is_periodic_and_hill_matches_the_monodromy() {
     for (a, b) in ours.iter().zip(&hill) {
         assert!((a - b).norm() < 1e-9, "{a} vs {b}");
     }
+}
+
+/// The bundled run-up's waterfall from the CLI: its 1X order track peaks in the slice past
+/// the critical speed ω_n = 316.2 rad/s (the same late peak as the integration test, read
+/// through the spectra: slices of 0.15 s are 30 rad/s of speed), at about the transient peak
+/// amplitude (3.94e-4 m; the band estimate of a chirp in a 0.15 s slice, within 25 %), and the
+/// result re-plots.
+#[test]
+fn run_up_waterfall_tracks_the_late_1x_peak() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = format!(
+        "{}/studies/jeffcott_run_up.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let (code, err) = support::run(std::path::Path::new(&file), tmp.path());
+    assert_eq!(code, Some(0), "{err}");
+    let csv = std::fs::read_to_string(tmp.path().join("waterfall.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("time,speed,order_0.5,order_1,order_2"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let peak = rows.iter().max_by(|a, b| a[3].total_cmp(&b[3])).unwrap();
+    println!("1X peak {:.3e} m at Ω = {:.1} rad/s", peak[3], peak[1]);
+    assert!(peak[1] > 316.2 && peak[1] < 400.0, "{peak:?}");
+    assert!((peak[3] / 3.94e-4 - 1.0).abs() < 0.25, "{peak:?}");
+    support::assert_replots(&tmp.path().join("waterfall.json"));
 }

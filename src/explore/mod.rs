@@ -3,6 +3,7 @@
 
 pub mod bifurcation;
 pub mod trajectory;
+pub mod waterfall;
 
 pub use bifurcation::{
     bifurcation_diagram, Diagram, DiagramOptions, DiagramValue, Direction, Overlay, SectionSampler,

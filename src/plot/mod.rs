@@ -4,10 +4,12 @@ mod response;
 mod rotor;
 mod style;
 mod time;
+mod waterfall;
 
 pub use response::{fold_curve, response_curve};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};
+pub use waterfall::waterfall;
 
 /// Why a plot could not be written.
 #[derive(Debug, thiserror::Error)]

@@ -15,6 +15,15 @@ use std::sync::Once;
 pub(crate) const SIZE: (u32, u32) = (1000, 700);
 /// The one registered font family.
 pub(crate) const FONT: &str = "sans-serif";
+
+/// Colours of the n × Ω order lines (Tableau: red, blue, green, purple, orange).
+pub(crate) const PALETTE_ORDERS: [RGBColor; 5] = [
+    RGBColor(214, 39, 40),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+];
 /// Line width of curves [px].
 pub(crate) const LINE_WIDTH: u32 = 2;
 /// Dash length and gap of unstable branches [px].

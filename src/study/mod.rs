@@ -82,6 +82,11 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
         ("analysis", "orbit", "one component against another on equal scales (x–y whirl)"),
         ("analysis", "poincare_map", "stroboscopic or hyperplane section points"),
         ("analysis", "spectrum", "windowed FFT amplitude spectrum of one component, log scale"),
+        (
+            "analysis",
+            "waterfall",
+            "run-up spectra over speed with n×Ω order lines; order-tracking CSV (0.5X, 1X, 2X)",
+        ),
         ("analysis", "lyapunov", "largest Lyapunov exponent from the variational equation"),
         (
             "analysis",

@@ -36,6 +36,7 @@ const KINDS: &[(&str, u32)] = &[
     ("orbit", crate::explore::trajectory::SCHEMA_VERSION),
     ("poincare_map", crate::explore::trajectory::SCHEMA_VERSION),
     ("spectrum", crate::explore::trajectory::SCHEMA_VERSION),
+    ("waterfall", crate::explore::waterfall::SCHEMA_VERSION),
     ("lyapunov", crate::explore::trajectory::SCHEMA_VERSION),
     ("modal", crate::modal::modal::SCHEMA_VERSION),
     ("campbell", crate::modal::modal::SCHEMA_VERSION),
@@ -133,6 +134,8 @@ pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
             "spectrum" => {
                 parse::<Spectrum>(value).map(|s| out.render(|p| crate::plot::spectrum(&s, p)))
             }
+            "waterfall" => parse::<crate::explore::waterfall::Waterfall>(value)
+                .map(|w| out.render(|p| crate::plot::waterfall(&w, p))),
             "lyapunov" => parse::<LyapunovEstimate>(value)
                 .map(|l| out.render(|p| crate::plot::lyapunov(&l, p))),
             other => match super::run_rotor::replot(other, value, &mut out) {
@@ -343,6 +346,41 @@ impl Consistent for Spectrum {
             self.frequency.len(),
             "one per frequency",
         )
+    }
+}
+
+impl Consistent for crate::explore::waterfall::Waterfall {
+    fn consistent(&self) -> Result<(), String> {
+        same("speed", self.speed.len(), self.time.len(), "one per slice")?;
+        same(
+            "amplitude",
+            self.amplitude.len(),
+            self.time.len(),
+            "one per slice",
+        )?;
+        for (i, a) in self.amplitude.iter().enumerate() {
+            same(
+                &format!("amplitude[{i}]"),
+                a.len(),
+                self.frequency.len(),
+                "one per frequency",
+            )?;
+        }
+        same(
+            "order_amplitude",
+            self.order_amplitude.len(),
+            self.orders.len(),
+            "one per order",
+        )?;
+        for (k, o) in self.order_amplitude.iter().enumerate() {
+            same(
+                &format!("order_amplitude[{k}]"),
+                o.len(),
+                self.time.len(),
+                "one per slice",
+            )?;
+        }
+        Ok(())
     }
 }
 

@@ -313,14 +313,14 @@ pub fn view_components(
     let n = d.dim();
     let wanted = match view {
         ViewKind::PhasePortrait | ViewKind::Orbit | ViewKind::PoincareMap => 2,
-        ViewKind::Spectrum => 1,
+        ViewKind::Spectrum | ViewKind::Waterfall => 1,
         ViewKind::TimeSeries => 0,
     };
     if given.is_empty() {
         return Ok(match view {
             ViewKind::PhasePortrait | ViewKind::PoincareMap => vec![0, n / 2],
             ViewKind::Orbit => vec![0, 1.min(n - 1)],
-            ViewKind::Spectrum | ViewKind::TimeSeries => vec![0],
+            ViewKind::Spectrum | ViewKind::Waterfall | ViewKind::TimeSeries => vec![0],
         });
     }
     if wanted > 0 && given.len() != wanted {
@@ -500,6 +500,14 @@ pub fn validate(
             Ok(())
         }
         AnalysisKind::View(view, t) => {
+            if *view == ViewKind::Waterfall && t.time.speed_profile.is_none() {
+                return Err(at((
+                    vec![Seg::from("kind")],
+                    "a waterfall follows a run-up or coast-down; expected \
+                     `speed_profile = { kind = \"ramp\", from, to, duration }`"
+                        .into(),
+                )));
+            }
             let d = common(model, t).map_err(at)?;
             let poincare = *view == ViewKind::PoincareMap;
             let s = section(&d, t.section.as_ref()).map_err(at)?;
@@ -515,6 +523,38 @@ pub fn validate(
                 samples(n, "samples", if poincare { 1 } else { 2 }).map_err(at)?;
             }
             view_components(&d, *view, &t.spec.components).map_err(at)?;
+            let waterfall = *view == ViewKind::Waterfall;
+            for (key, given) in [
+                ("slices", t.spec.slices.is_some()),
+                ("orders", t.spec.orders.is_some()),
+            ] {
+                if given && !waterfall {
+                    return Err(at((
+                        vec![Seg::from(key)],
+                        format!("`{key}` belongs to `kind = \"waterfall\"`"),
+                    )));
+                }
+            }
+            if waterfall {
+                let n = t.spec.samples.unwrap_or(4096);
+                let slices = t.spec.slices.unwrap_or(40);
+                if !(1..=1000).contains(&slices) || n / slices.max(1) < 16 {
+                    return Err(at((
+                        vec![Seg::from("slices")],
+                        format!(
+                            "expected 1 ≤ slices ≤ 1000 with at least 16 samples each \
+                             ({n} samples), found {slices}"
+                        ),
+                    )));
+                }
+                let orders = t.spec.orders.as_deref().unwrap_or(&[]);
+                if orders.len() > 16 || orders.iter().any(|o| !(o.is_finite() && *o > 0.0)) {
+                    return Err(at((
+                        vec![Seg::from("orders")],
+                        "expected at most 16 orders, each finite and > 0".into(),
+                    )));
+                }
+            }
             Ok(())
         }
         AnalysisKind::Lyapunov(t) => {

@@ -379,6 +379,33 @@ fn view(
         }
     }
     traj.status = status.clone();
+    if v == ViewKind::Waterfall {
+        let c = components[0];
+        let n = t.spec.samples.unwrap_or(4096);
+        let dt = horizon.duration / n as f64;
+        let t0 = horizon.transient;
+        let spin = |t: f64| match &d {
+            super::dynamics::Dynamics::Matrix(m) => {
+                crate::system::SecondOrderSystem::spin(m.system(), t0 + t).speed
+            }
+            _ => 0.0,
+        };
+        let orders = t.spec.orders.clone().unwrap_or_else(|| vec![0.5, 1.0, 2.0]);
+        let mut w = crate::explore::waterfall::waterfall(
+            &names[c],
+            &traj.columns[c],
+            dt,
+            t.spec.slices.unwrap_or(40),
+            t.spec.window,
+            &orders,
+            spin,
+        );
+        w.status = status.clone();
+        out.write("csv", crate::explore::waterfall::order_csv(&w).as_bytes())?;
+        out.json(&w)?;
+        out.render(|p| crate::plot::waterfall(&w, p))?;
+        return Ok((status, Vec::new()));
+    }
     if v == ViewKind::Spectrum {
         let c = components[0];
         let dt = horizon.duration / t.spec.samples.unwrap_or(4096) as f64;

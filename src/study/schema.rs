@@ -562,7 +562,8 @@ fn parse_element(src: &Source<'_>, value: Value, e: usize) -> Result<ElementSpec
 
 /// The analysis kinds, for messages.
 const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `bifurcation_diagram`, \
-`time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `lyapunov`, `shooting`, \
+`time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `waterfall`, `lyapunov`, \
+`shooting`, \
 `period_doubling_cascade`, `modal`, `campbell`, `critical_speeds`, `stability`, \
 `unbalance_response`, `stability_map`";
 

@@ -147,6 +147,8 @@ pub enum ViewKind {
     PoincareMap,
     /// `spectrum`: amplitude spectrum of one component.
     Spectrum,
+    /// `waterfall`: spectra of one component over a run-up's speed, with order tracks.
+    Waterfall,
 }
 
 impl ViewKind {
@@ -158,6 +160,7 @@ impl ViewKind {
             ViewKind::Orbit => "orbit",
             ViewKind::PoincareMap => "poincare_map",
             ViewKind::Spectrum => "spectrum",
+            ViewKind::Waterfall => "waterfall",
         }
     }
     /// The view of a tag.
@@ -168,6 +171,7 @@ impl ViewKind {
             ViewKind::Orbit,
             ViewKind::PoincareMap,
             ViewKind::Spectrum,
+            ViewKind::Waterfall,
         ]
         .into_iter()
         .find(|v| v.tag() == tag)
@@ -227,6 +231,10 @@ pub struct ViewSpec {
     /// Spectrum window: `hann` (default) or `rectangular`.
     #[serde(default)]
     pub window: crate::explore::Window,
+    /// `waterfall`: number of consecutive slices, one spectrum each (default 40).
+    pub slices: Option<usize>,
+    /// `waterfall`: the tracked orders n of n × Ω (default [0.5, 1, 2]).
+    pub orders: Option<Vec<f64>>,
 }
 
 /// Keys of `lyapunov`.
