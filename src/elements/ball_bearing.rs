@@ -293,29 +293,21 @@ mod tests {
         let hv = 1e-6 * v[0].hypot(v[1]).max(1e-3);
         let scale_k = kq.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
         let scale_c = cq.iter().fold(e.damping.abs(), |m: f64, x| m.max(x.abs()));
-        for c in 0..2 {
-            let (mut qp, mut qm) = (q, q);
-            qp[c] += hq;
-            qm[c] -= hq;
-            let (fp, fm) = (force(e, ctx, &qp, &v), force(e, ctx, &qm, &v));
-            let (mut vp, mut vm) = (v, v);
-            vp[c] += hv;
-            vm[c] -= hv;
-            let (gp, gm) = (force(e, ctx, &q, &vp), force(e, ctx, &q, &vm));
-            for a in 0..2 {
-                let fd = (fp[a] - fm[a]) / (2.0 * hq);
-                assert!(
-                    (fd - kq[a * 2 + c]).abs() <= 1e-6 * scale_k,
-                    "∂f{a}/∂q{c} at q = {q:?}: fd {fd} vs {}",
-                    kq[a * 2 + c]
-                );
-                let fd = (gp[a] - gm[a]) / (2.0 * hv);
-                assert!(
-                    (fd - cq[a * 2 + c]).abs() <= 1e-6 * scale_c + 1e-9 * scale_k,
-                    "∂f{a}/∂q̇{c} at q = {q:?}: fd {fd} vs {}",
-                    cq[a * 2 + c]
-                );
-            }
+        let (kd, cd) = super::super::finite_difference_jacobians(e, ctx, &q, &v, (hq, hv));
+        for i in 0..4 {
+            let (a, c) = (i / 2, i % 2);
+            assert!(
+                (kd[i] - kq[i]).abs() <= 1e-6 * scale_k,
+                "∂f{a}/∂q{c} at q = {q:?}: fd {} vs {}",
+                kd[i],
+                kq[i]
+            );
+            assert!(
+                (cd[i] - cq[i]).abs() <= 1e-6 * scale_c + 1e-9 * scale_k,
+                "∂f{a}/∂q̇{c} at q = {q:?}: fd {} vs {}",
+                cd[i],
+                cq[i]
+            );
         }
         loaded
     }

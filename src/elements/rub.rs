@@ -257,29 +257,21 @@ mod tests {
         let hv = 1e-6 * v[0].hypot(v[1]).max(1e-3);
         let scale_k = kq.iter().fold(e.stiffness.abs(), |m, x| m.max(x.abs()));
         let scale_c = cq.iter().fold(1e-12, |m: f64, x| m.max(x.abs()));
-        for b in 0..2 {
-            let (mut qp, mut qm) = (q, q);
-            qp[b] += hq;
-            qm[b] -= hq;
-            let (fp, fm) = (force(e, ctx, &qp, &v), force(e, ctx, &qm, &v));
-            let (mut vp, mut vm) = (v, v);
-            vp[b] += hv;
-            vm[b] -= hv;
-            let (gp, gm) = (force(e, ctx, &q, &vp), force(e, ctx, &q, &vm));
-            for a in 0..2 {
-                let fd = (fp[a] - fm[a]) / (2.0 * hq);
-                assert!(
-                    (fd - kq[a * 2 + b]).abs() <= 1e-6 * scale_k,
-                    "∂f{a}/∂q{b} at q = {q:?}, v = {v:?}: fd {fd} vs {}",
-                    kq[a * 2 + b]
-                );
-                let fd = (gp[a] - gm[a]) / (2.0 * hv);
-                assert!(
-                    (fd - cq[a * 2 + b]).abs() <= 1e-6 * scale_c.max(scale_k * 1e-6),
-                    "∂f{a}/∂q̇{b} at q = {q:?}, v = {v:?}: fd {fd} vs {}",
-                    cq[a * 2 + b]
-                );
-            }
+        let (kd, cd) = super::super::finite_difference_jacobians(e, ctx, &q, &v, (hq, hv));
+        for i in 0..4 {
+            let (a, b) = (i / 2, i % 2);
+            assert!(
+                (kd[i] - kq[i]).abs() <= 1e-6 * scale_k,
+                "∂f{a}/∂q{b} at q = {q:?}, v = {v:?}: fd {} vs {}",
+                kd[i],
+                kq[i]
+            );
+            assert!(
+                (cd[i] - cq[i]).abs() <= 1e-6 * scale_c.max(scale_k * 1e-6),
+                "∂f{a}/∂q̇{b} at q = {q:?}, v = {v:?}: fd {} vs {}",
+                cd[i],
+                cq[i]
+            );
         }
     }
 
