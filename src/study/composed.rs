@@ -38,6 +38,9 @@ impl Attached {
 
 /// The element kinds of this file, for messages.
 pub const ELEMENT_KINDS: &str = "`rub`, `ball_bearing`, `polynomial`, `isotropic_cubic`";
+/// Why a speed-driven analysis is refused on a model without a spin speed.
+pub const NO_SPEED: &str =
+    "this model has no spin `speed`; expected a `rotor` or `ross` model, or an `unbalance` load";
 /// The load kinds, for messages.
 pub const LOAD_KINDS: &str = "`unbalance`, `gravity`, `harmonic`, `static`";
 

@@ -93,10 +93,7 @@ fn composed_dynamics(
         let omega = omega.unwrap_or(top).max(top).max(f64::MIN_POSITIVE);
         return Ok(Dynamics::Matrix(StateSpace::new(m, omega)?));
     }
-    let forced = m
-        .forcing()
-        .iter()
-        .any(|h| h.harmonic >= 1 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0));
+    let forced = crate::time::is_forced(&m);
     let omega = match (m.synchronous_omega(), omega) {
         (Some(_), Some(w)) => {
             m.set_speed(w);

@@ -463,11 +463,7 @@ fn validate_analysis(
                         ));
                     }
                     if !model.has_speed() {
-                        return Err(src.at(
-                            &at("parameter"),
-                            "this model has no spin `speed`; expected a `rotor` or `ross` model, \
-                             or an `unbalance` load",
-                        ));
+                        return Err(src.at(&at("parameter"), super::composed::NO_SPEED));
                     }
                     let order = f.order.unwrap_or(1);
                     if !(1..=16).contains(&order) {

@@ -46,7 +46,10 @@ pub fn dynamics<T>(model: &Model, t: &TimeAnalysis<T>) -> Result<Dynamics, (Vec<
                 if !(v.is_finite() && (0.0..=super::rotor::MAX_SPEED).contains(&v)) {
                     return Err((
                         at(k),
-                        format!("expected a speed in [0, 1e6] rad/s, found {v}"),
+                        format!(
+                            "expected a speed in [0, {:e}] rad/s, found {v}",
+                            super::rotor::MAX_SPEED
+                        ),
                     ));
                 }
             }
@@ -59,9 +62,7 @@ pub fn dynamics<T>(model: &Model, t: &TimeAnalysis<T>) -> Result<Dynamics, (Vec<
             if !model.matrix().is_some_and(|m| m.has_speed()) {
                 return Err((
                     vec![Seg::from("speed_profile")],
-                    "this model has no spin `speed`; expected a `rotor` or `ross` model, or an \
-                     `unbalance` load"
-                        .into(),
+                    super::composed::NO_SPEED.into(),
                 ));
             }
             Some(crate::models::SpeedProfile::Ramp { from, to, duration })

@@ -55,7 +55,7 @@ pub use section::{hyperplane_crossings, stroboscopic, Crossing, Hyperplane};
 pub use shooting::{
     period_doubling_cascade, Cascade, CascadeOptions, DoublingPoint, Shooting, ShootingOptions,
 };
-pub use state_space::StateSpace;
+pub use state_space::{is_forced, StateSpace};
 pub use variational::Variational;
 
 use serde::{Deserialize, Serialize};

@@ -31,7 +31,7 @@ pub struct StateSpace<S: SecondOrderSystem> {
 }
 
 /// Whether some harmonic k ≥ 1 of ω has a non-zero amplitude.
-fn is_forced<S: SecondOrderSystem>(sys: &S) -> bool {
+pub fn is_forced<S: SecondOrderSystem>(sys: &S) -> bool {
     sys.forcing()
         .iter()
         .any(|h| h.harmonic >= 1 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0))
