@@ -449,7 +449,12 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             if !step.is_finite() {
                 return None;
             }
-            if step <= tol {
+            // Converged: this step is below the tolerance, or Newton contracts so fast that
+            // the error left after it, at most θ/(1 − θ) of the step (θ the contraction), is
+            // (Deuflhard 2004, *Newton Methods for Nonlinear Problems*, §2.1).
+            let theta = step / last;
+            if step <= tol || (full && it > 0 && theta < 0.5 && theta / (1.0 - theta) * step <= tol)
+            {
                 return Some((y, it + 1));
             }
             // Chord too slow (contraction worse than 1/2) or diverging: switch to full Newton.

@@ -157,6 +157,9 @@ pub(crate) struct Condensation {
     /// The retained and the eliminated DOFs.
     pub dofs: Split,
     levels: Vec<Level>,
+    /// The Krylov dimension Hill's Arnoldi last settled at (0: none yet), where the next
+    /// point's starts.
+    pub krylov: usize,
 }
 
 /// Retained DOFs a and eliminated DOFs b.
@@ -212,6 +215,7 @@ impl Condensation {
         Condensation {
             dofs: Split { keep, drop, sparse },
             levels: Vec::new(),
+            krylov: 0,
         }
     }
 

@@ -8,35 +8,44 @@
 //! ([`super::condensed`]) and each solve is one m(2H+1) LU solve plus a Z_bb solve per
 //! harmonic. The state is scaled to (u, v / w) so both parts weigh alike.
 //!
-//! Kept are the converged Ritz values with |λ − σ| ≤ w and |Im λ| ≤ w/2: the Floquet
-//! exponents of the fundamental strip within a disc that holds every crossing of the
-//! imaginary axis (folds at 0, period doublings at ±iw/2, Neimark–Sacker points in between)
-//! and every exponent with |μ| up to e^{5.4} ≈ 200 at the strip's edge. Exponents of modes
-//! far above the highest harmonic (ω_j > (H + ½)w), which the truncated Hill problem does not
-//! resolve anyway, fall outside. Arnoldi grows until the Ritz values in the disc have
-//! converged and their count has settled (Saad 2011, *Numerical Methods for Large Eigenvalue
-//! Problems*, §6.2 and §7.1).
+//! Kept are the converged Ritz values of the fundamental strip |Im λ| ≤ w/2: all of them
+//! within |λ − σ| ≤ 0.6w, which holds every crossing of the imaginary axis (folds at 0,
+//! period doublings at ±iw/2, Neimark–Sacker points in between), and those right of σ
+//! within |λ − σ| ≤ w (unstable exponents with |μ| up to e^{5.4} ≈ 200 at the strip's edge).
+//! The copies λ ± ikw outside the strip are never waited for. Exponents of modes far above
+//! the highest harmonic (ω_j > (H + ½)w), which the truncated Hill problem does not resolve
+//! anyway, fall outside. Arnoldi grows until those have converged and one value beyond
+//! 0.6w has too, and the next point starts at the dimension this one needed (Saad 2011,
+//! *Numerical Methods for Large Eigenvalue Problems*, §6.2 and §7.1).
 
 use super::balance::HarmonicBalance;
 use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
 use crate::linalg::{Columns, Lu, C64};
-use crate::modal::arnoldi::{Krylov, Operator};
+use crate::modal::arnoldi::{Krylov, Operator, RitzTest};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
 
 /// The shift as a fraction of the base frequency w (slightly left of the axis: Q(0) is the
 /// HB Jacobian, singular at a fold).
 const SHIFT: f64 = -0.02;
-/// Krylov dimension to start with and growth per extension.
-const START: usize = 56;
-const STEP: usize = 12;
+/// Krylov dimension to start with (at the first point), growth per extension, and the
+/// smallest start.
+const START: usize = 32;
+const STEP: usize = 4;
+const FLOOR: usize = 16;
 /// Largest Krylov dimension tried.
 const MAX_KRYLOV: usize = 600;
 /// Ritz residual tolerance relative to |θ|.
 const TOL: f64 = 1e-9;
-/// Radius of the disc around σ, in units of w (0.75 was measured no faster: Arnoldi's size
-/// is set by the convergence, not by the count inside).
+/// Radius around σ, in units of w, inside which every exponent of the strip is found: it
+/// holds every crossing of the imaginary axis with room (a period doubling's ±iw/2 at
+/// 0.5w), and |μ| ≥ e^{−2π·0.33} ≈ 0.12 at the strip's edge.
+const NEED: f64 = 0.6;
+/// Radius of the disc in units of w within which the unstable exponents (right of σ) are
+/// found too, and converged values beyond NEED are kept.
 const RADIUS: f64 = 1.0;
+/// Residual tolerance of the value that proves nothing nearer σ is still to emerge.
+const PROOF: f64 = 1e-7;
 
 /// Floquet multipliers μ = exp(λT) of a condensed HB solution, T = 2π/w.
 pub fn floquet_multipliers<S: SecondOrderSystem>(
@@ -58,7 +67,9 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
 ) -> Option<Vec<C64>> {
     let (j0, j1) = hb.element_hill_blocks(x, p);
     let mut cond = hb.condensation.take()?;
-    let out = exponents(hb, &mut cond, p, j0, j1.as_ref());
+    let mut krylov_size = cond.krylov;
+    let out = exponents(hb, &mut cond, p, j0, j1.as_ref(), &mut krylov_size);
+    cond.krylov = krylov_size;
     hb.condensation = Some(cond);
     out
 }
@@ -69,6 +80,7 @@ fn exponents<S: SecondOrderSystem>(
     p: f64,
     j0: Mat<f64>,
     j1: Option<&Mat<f64>>,
+    krylov_size: &mut usize,
 ) -> Option<Vec<C64>> {
     let w = hb.base_frequency(p);
     let sigma = SHIFT * w;
@@ -110,7 +122,14 @@ fn exponents<S: SecondOrderSystem>(
     };
     let dim = 2 * big;
     let cap = dim.min(MAX_KRYLOV);
-    let mut size = START.min(cap);
+    // Neighbouring points settle at about the same size: start at the last one's, one step
+    // smaller when that settled at once (so the size follows the need down as well as up).
+    let start = match *krylov_size {
+        0 => START,
+        k => k,
+    }
+    .clamp(FLOOR, cap);
+    let mut size = start;
     let mut krylov = Krylov::new(dim, size);
     // A fixed start with every component non-zero: 1 + sin(0.7 i) / 2.
     let q0: Vec<f64> = (0..dim)
@@ -121,42 +140,18 @@ fn exponents<S: SecondOrderSystem>(
         if !krylov.extend(&mut op, size) {
             return None;
         }
-        // The disc's Ritz values (|θ| ≥ 1/w) must all have converged, and one beyond it:
-        // shift-invert converges from the largest |θ| down, so a converged value outside
-        // says none inside is still to emerge.
-        let (mut theta, mut test) = krylov.ritz_values()?;
-        theta.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-        let split = theta.partition_point(|t| t.norm() * w * RADIUS >= 1.0);
-        let mut done = true;
-        for &t in &theta[..split] {
-            if !test.converged(t, TOL)? {
-                done = false;
-                break;
-            }
-        }
-        if done {
-            done = false;
-            for &t in &theta[split..] {
-                if test.converged(t, TOL)? {
-                    done = true;
-                    break;
-                }
-            }
-        }
+        let (theta, mut test) = krylov.ritz_values()?;
         let (steps, breakdown) = krylov.size();
-        if done || breakdown {
-            if !done
-                && !theta[..split]
-                    .iter()
-                    .all(|&t| test.converged(t, TOL) == Some(true))
-            {
-                return None;
-            }
-            let mut ev: Vec<C64> = theta[..split]
-                .iter()
-                .map(|&t| C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / t)
-                .filter(|l| l.im.abs() <= 0.5 * w * (1.0 + 1e-9))
-                .collect();
+        let done = settled(&theta, &mut test, sigma, w, breakdown)?;
+        if done.is_none() && breakdown {
+            return None;
+        }
+        if let Some(mut ev) = done {
+            *krylov_size = if steps == start {
+                steps.saturating_sub(STEP)
+            } else {
+                steps
+            };
             ev.sort_by(|a, b| b.re.total_cmp(&a.re).then(a.im.total_cmp(&b.im)));
             return Some(ev);
         }
@@ -165,6 +160,49 @@ fn exponents<S: SecondOrderSystem>(
         }
         size = (size + STEP).min(cap);
     }
+}
+
+/// The strip's exponents once Arnoldi has settled, `None` while it has not.
+///
+/// Settled: every Ritz value of the strip inside |λ − σ| ≤ NEED·w has converged, so has
+/// every one of the strip right of σ inside the disc (an unstable exponent still forming
+/// holds the iteration), and one value beyond NEED·w to PROOF: shift-invert converges from
+/// the smallest |λ − σ| outwards, so a converged value farther out says none nearer is still
+/// to emerge (`exact`: the Krylov space is invariant, nothing is). Kept: the strip's
+/// converged values in the disc.
+fn settled(
+    theta: &[C64],
+    test: &mut RitzTest,
+    sigma: f64,
+    w: f64,
+    exact: bool,
+) -> Option<Option<Vec<C64>>> {
+    let mut proof = exact;
+    let mut ev = Vec::new();
+    for &t in theta {
+        if t.norm() == 0.0 {
+            continue;
+        }
+        let d = C64::new(1.0, 0.0) / t;
+        let lam = C64::new(sigma, 0.0) + d;
+        let dist = d.norm() / w;
+        let strip = lam.im.abs() <= 0.5 * w * (1.0 + 1e-9);
+        let must = strip && (dist <= NEED || (lam.re > sigma && dist <= RADIUS));
+        if must {
+            if !test.converged(t, TOL)? {
+                return Some(None);
+            }
+            ev.push(lam);
+        } else if dist > NEED {
+            if strip && dist <= RADIUS && test.converged(t, TOL)? {
+                ev.push(lam);
+                proof = true;
+            } else if !proof && test.converged(t, PROOF)? {
+                proof = true;
+            }
+        }
+    }
+    Some(proof.then_some(ev))
 }
 
 fn columns(m: &Mat<f64>) -> Columns {
