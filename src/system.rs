@@ -188,6 +188,20 @@ pub trait SecondOrderSystem {
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool;
     /// Every parameter name the system understands (for error messages and `whirl list`).
     fn param_names(&self) -> Vec<String>;
+    /// Resolves `id` once into what solvers hold and set at every evaluation (`None`: the
+    /// name is unknown). The default keeps the name; systems with parsed names (matrix
+    /// entries, element fields, aliases) resolve them here.
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        self.param(id).map(|_| Param::named(id))
+    }
+    /// Value of a resolved parameter.
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        self.param(&p.id)
+    }
+    /// Sets a resolved parameter; false when it does not apply.
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        self.set_param(&p.id, value)
+    }
 
     /// Shaft angle, spin speed and acceleration at time `t` [s]: all 0 for models without
     /// rotation, (Ω t, Ω, 0) at a fixed speed, a speed profile's values during a run-up.
@@ -382,6 +396,20 @@ pub trait FirstOrderSystem {
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool;
     /// Every parameter name the system understands.
     fn param_names(&self) -> Vec<String>;
+    /// Resolves `id` once into what solvers hold and set at every evaluation (`None`: the
+    /// name is unknown). The default keeps the name; systems with parsed names (matrix
+    /// entries, element fields, aliases) resolve them here.
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        self.param(id).map(|_| Param::named(id))
+    }
+    /// Value of a resolved parameter.
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        self.param(&p.id)
+    }
+    /// Sets a resolved parameter; false when it does not apply.
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        self.set_param(&p.id, value)
+    }
     /// Names of the state components, e.g. `q0`, `v0` or `theta`, `theta_dot` (CSV headers).
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()
@@ -413,6 +441,67 @@ impl ParamId {
     /// Whether this is the excitation frequency.
     pub fn is_omega(&self) -> bool {
         self.0 == "omega"
+    }
+}
+
+/// A parameter resolved once against a system ([`SecondOrderSystem::resolve_param`],
+/// [`FirstOrderSystem::resolve_param`]): solvers hold it and set it at every evaluation
+/// without looking its name up again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// The name it was resolved from (messages, CSV headers).
+    pub id: ParamId,
+    /// What it sets.
+    pub target: ParamTarget,
+}
+
+/// What a resolved parameter sets.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamTarget {
+    /// The excitation frequency ω [rad/s].
+    Omega,
+    /// The spin speed Ω [rad/s].
+    Speed,
+    /// The scale of the forcing.
+    ForcingAmplitude,
+    /// A symmetric entry (i, j) of the mass, damping or stiffness matrix.
+    Matrix(MatrixPart, usize, usize),
+    /// A named scalar of nonlinear element `index`.
+    Element(usize, String),
+    /// The name itself, for systems that do not resolve theirs.
+    Named,
+}
+
+/// Which matrix a [`ParamTarget::Matrix`] entry belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MatrixPart {
+    /// M.
+    Mass,
+    /// C.
+    Damping,
+    /// K.
+    Stiffness,
+}
+
+impl Param {
+    /// `id` kept by name.
+    pub fn named(id: &ParamId) -> Self {
+        Param {
+            id: id.clone(),
+            target: ParamTarget::Named,
+        }
+    }
+    /// `id` resolved to `target`.
+    pub fn new(id: &ParamId, target: ParamTarget) -> Self {
+        Param {
+            id: id.clone(),
+            target,
+        }
+    }
+    /// Whether this is the excitation frequency.
+    pub fn is_omega(&self) -> bool {
+        self.target == ParamTarget::Omega
+            || (self.target == ParamTarget::Named && self.id.is_omega())
     }
 }
 

@@ -17,7 +17,9 @@ use super::assembly::{Pattern, Sink, SparseMatrices, Triplets};
 use super::bearing::{AxialBearing, Bearing};
 use super::disk::Disk;
 use super::shaft::{Mat2, Mat8, ShaftElement};
-use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem};
+use crate::system::{
+    HarmonicForce, LocalNonlinearity, Param, ParamId, ParamTarget, SecondOrderSystem,
+};
 use faer::Mat;
 use std::sync::OnceLock;
 
@@ -680,15 +682,24 @@ impl SecondOrderSystem for Rotor {
         &[]
     }
     fn param(&self, id: &ParamId) -> Option<f64> {
-        (id.0 == "speed").then_some(self.speed)
+        self.param_of(&self.resolve_param(id)?)
     }
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
-        if id.0 == "speed" {
+        self.resolve_param(id)
+            .is_some_and(|p| self.set_param_of(&p, value))
+    }
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        (id.0 == "speed").then(|| Param::new(id, ParamTarget::Speed))
+    }
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        (p.target == ParamTarget::Speed).then_some(self.speed)
+    }
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        let speed = p.target == ParamTarget::Speed;
+        if speed {
             self.set_speed(value);
-            true
-        } else {
-            false
         }
+        speed
     }
     fn param_names(&self) -> Vec<String> {
         vec!["speed".into()]

@@ -15,7 +15,8 @@
 //! Σ_j P_r(t_j) [∂f/∂q(t_j) φ_c(t_j) + ∂f/∂q̇(t_j) φ̇_c(t_j)] for trial functions φ.
 
 use crate::system::{
-    Context, ElementScratch, LocalNonlinearity, ParamId, Residual, SecondOrderSystem,
+    Context, ElementScratch, LocalNonlinearity, Param, ParamId, ParamTarget, Residual,
+    SecondOrderSystem,
 };
 use faer::{Mat, MatMut};
 use realfft::num_complex::Complex;
@@ -127,6 +128,8 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     /// Excitation frequency ω [rad/s] (the continuation parameter when `param` is `omega`).
     pub omega: f64,
     pub(super) param: ParamId,
+    /// `param` resolved once against the system (target `Omega` for ω).
+    handle: Param,
     /// ω = order × p when the excitation is tied to the parameter (synchronous with the speed).
     order: Option<f64>,
     /// Base frequency of the last synthesis (the AFT samples' time step follows from it).
@@ -227,8 +230,16 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         let ifft = planner.plan_fft_inverse(nt);
         let scratch_len = fft.get_scratch_len().max(ifft.get_scratch_len());
         let nn = nl_dofs.len();
+        let handle = if param.is_omega() {
+            Param::new(&param, ParamTarget::Omega)
+        } else {
+            system
+                .resolve_param(&param)
+                .unwrap_or_else(|| Param::named(&param))
+        };
         HarmonicBalance {
             omega,
+            handle,
             param,
             order: None,
             sample_w: 1.0,
@@ -299,13 +310,22 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     /// then enters the residual and, by central differences of it, ∂F/∂p.
     pub fn with_order(mut self, order: f64) -> Self {
         self.order = Some(order);
-        self.omega = order * self.system.param(&self.param).unwrap_or(self.omega / order);
+        self.omega = order
+            * self
+                .system
+                .param_of(&self.handle)
+                .unwrap_or(self.omega / order);
         self
+    }
+
+    /// Whether the continuation parameter is ω itself.
+    pub(super) fn in_omega(&self) -> bool {
+        self.handle.target == ParamTarget::Omega
     }
 
     /// ω at continuation value `p`.
     pub fn omega_at(&self, p: f64) -> f64 {
-        if self.param.is_omega() {
+        if self.in_omega() {
             p
         } else if let Some(n) = self.order {
             n * p
@@ -316,8 +336,8 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
 
     /// Applies the continuation value `p` to the system (no-op for ω).
     pub fn apply_param(&mut self, p: f64) {
-        if !self.param.is_omega() && self.system.param(&self.param) != Some(p) {
-            self.system.set_param(&self.param, p);
+        if !self.in_omega() && self.system.param_of(&self.handle) != Some(p) {
+            self.system.set_param_of(&self.handle, p);
         }
         if let Some(n) = self.order {
             self.omega = n * p;
@@ -735,7 +755,7 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
         if self.condensation.is_some() {
             return self.condensed_dfdp(x, p, out);
         }
-        if self.param.is_omega() {
+        if self.in_omega() {
             self.omega = p;
             self.dfdomega_into(x, out);
         } else {

@@ -415,7 +415,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         let nfull = full.len();
         let mut d = vec![0.0; nfull];
         let mut dnl = vec![0.0; self.stride * (2 * self.h + 1)];
-        if self.param.is_omega() {
+        if self.in_omega() {
             self.omega = p;
             self.add_dlinear_domega(&full, &mut d);
             self.add_dnonlinear_domega(x, &mut dnl);

@@ -14,7 +14,10 @@
 use super::loads::Loads;
 use super::speed_profile::SpeedProfile;
 use crate::fe::Rotor;
-use crate::system::{HarmonicForce, LocalNonlinearity, ParamId, SecondOrderSystem, Spin};
+use crate::system::{
+    HarmonicForce, LocalNonlinearity, MatrixPart, Param, ParamId, ParamTarget, SecondOrderSystem,
+    Spin,
+};
 use faer::Mat;
 
 /// The linear part of a composed model.
@@ -231,6 +234,23 @@ impl MechanicalModel {
         Some((base, i.parse().ok()?, j.parse().ok()?))
     }
 
+    /// A dense model's M, C or K (`None` on rotors).
+    fn dense_part(&self, part: MatrixPart) -> Option<&Mat<f64>> {
+        let Structure::Dense {
+            mass,
+            damping,
+            stiffness,
+        } = &self.structure
+        else {
+            return None;
+        };
+        Some(match part {
+            MatrixPart::Mass => mass,
+            MatrixPart::Damping => damping,
+            MatrixPart::Stiffness => stiffness,
+        })
+    }
+
     fn element_param(name: &str) -> Option<(usize, &str)> {
         let rest = name.strip_prefix("nonlinear[")?;
         let (e, field) = rest.split_once("].")?;
@@ -317,73 +337,90 @@ impl SecondOrderSystem for MechanicalModel {
     }
 
     fn param(&self, id: &ParamId) -> Option<f64> {
-        let name = self.resolve(&id.0);
-        if name == "forcing.amplitude" {
-            return Some(self.force_scale);
-        }
-        if name == "speed" {
-            return self.has_speed.then_some(self.speed);
-        }
-        if let Some((base, i, j)) = Self::matrix_entry(name) {
-            let Structure::Dense {
-                mass,
-                damping,
-                stiffness,
-            } = &self.structure
-            else {
-                return None;
-            };
-            let m = match base {
-                "mass" => mass,
-                "damping" => damping,
-                "stiffness" => stiffness,
-                _ => return None,
-            };
-            return (i < m.nrows() && j < m.ncols()).then(|| m[(i, j)]);
-        }
-        let (e, field) = Self::element_param(name)?;
-        self.elements.get(e)?.param(field)
+        self.param_of(&self.resolve_param(id)?)
     }
 
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
-        let name = self.resolve(&id.0).to_string();
-        if name == "forcing.amplitude" {
-            self.force_scale = value;
-            self.update_forcing();
-            return true;
+        match self.resolve_param(id) {
+            Some(p) => self.set_param_of(&p, value),
+            None => false,
         }
-        if name == "speed" && self.has_speed {
-            self.set_speed(value);
-            return true;
-        }
-        if let Some((base, i, j)) = Self::matrix_entry(&name) {
-            let Structure::Dense {
-                mass,
-                damping,
-                stiffness,
-            } = &mut self.structure
-            else {
-                return false;
+    }
+
+    /// Aliases, `forcing.amplitude`, `speed`, `mass|damping|stiffness[i][j]` (matrix models)
+    /// and `nonlinear[e].field`, parsed here once.
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        let name = self.resolve(&id.0);
+        let target = if name == "forcing.amplitude" {
+            ParamTarget::ForcingAmplitude
+        } else if name == "speed" {
+            ParamTarget::Speed
+        } else if let Some((base, i, j)) = Self::matrix_entry(name) {
+            let part = match base {
+                "mass" => MatrixPart::Mass,
+                "damping" => MatrixPart::Damping,
+                "stiffness" => MatrixPart::Stiffness,
+                _ => return None,
             };
-            let m = match base {
-                "mass" => mass,
-                "damping" => damping,
-                "stiffness" => stiffness,
-                _ => return false,
-            };
-            if i >= m.nrows() || j >= m.ncols() {
-                return false;
+            ParamTarget::Matrix(part, i, j)
+        } else {
+            let (e, field) = Self::element_param(name)?;
+            ParamTarget::Element(e, field.to_string())
+        };
+        let p = Param::new(id, target);
+        self.param_of(&p).map(|_| p)
+    }
+
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        match &p.target {
+            ParamTarget::ForcingAmplitude => Some(self.force_scale),
+            ParamTarget::Speed => self.has_speed.then_some(self.speed),
+            &ParamTarget::Matrix(part, i, j) => {
+                let m = self.dense_part(part)?;
+                (i < m.nrows() && j < m.ncols()).then(|| m[(i, j)])
             }
-            m[(i, j)] = value;
-            m[(j, i)] = value;
-            return true;
+            ParamTarget::Element(e, field) => self.elements.get(*e)?.param(field),
+            ParamTarget::Omega | ParamTarget::Named => None,
         }
-        match Self::element_param(&name) {
-            Some((e, field)) => match self.elements.get_mut(e) {
+    }
+
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        match &p.target {
+            ParamTarget::ForcingAmplitude => {
+                self.force_scale = value;
+                self.update_forcing();
+                true
+            }
+            ParamTarget::Speed if self.has_speed => {
+                self.set_speed(value);
+                true
+            }
+            &ParamTarget::Matrix(part, i, j) => {
+                let Structure::Dense {
+                    mass,
+                    damping,
+                    stiffness,
+                } = &mut self.structure
+                else {
+                    return false;
+                };
+                let m = match part {
+                    MatrixPart::Mass => mass,
+                    MatrixPart::Damping => damping,
+                    MatrixPart::Stiffness => stiffness,
+                };
+                if i >= m.nrows() || j >= m.ncols() {
+                    return false;
+                }
+                m[(i, j)] = value;
+                m[(j, i)] = value;
+                true
+            }
+            ParamTarget::Element(e, field) => match self.elements.get_mut(*e) {
                 Some(el) => el.set_param(field, value),
                 None => false,
             },
-            None => false,
+            _ => false,
         }
     }
 
@@ -431,4 +468,60 @@ pub fn duffing(mass: f64, damping: f64, stiffness: f64, cubic: f64, force: f64) 
     .with_alias("stiffness", "stiffness[0][0]")
     .with_alias("cubic", "nonlinear[0].coefficient")
     .with_alias("force", "forcing.amplitude")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::nonlinear::{Attachment, PolynomialSpring};
+
+    fn diag(v: &[f64]) -> Mat<f64> {
+        Mat::from_fn(v.len(), v.len(), |i, j| if i == j { v[i] } else { 0.0 })
+    }
+
+    /// Every name resolves once to its typed target, and setting through the handle changes
+    /// exactly what setting by name does (reference: `param` by name, read back).
+    #[test]
+    fn parameters_resolve_once_to_their_targets() {
+        let spring = PolynomialSpring::new(Attachment::Grounded(1), vec![0.0, 0.0, 5.0]);
+        let mut m = MechanicalModel::new(
+            diag(&[1.0, 2.0]),
+            diag(&[0.1, 0.2]),
+            diag(&[10.0, 20.0]),
+            vec![Box::new(spring)],
+            vec![1.0, 0.0],
+        )
+        .with_alias("k1", "stiffness[1][1]");
+        let cases = [
+            ("forcing.amplitude", ParamTarget::ForcingAmplitude),
+            ("k1", ParamTarget::Matrix(MatrixPart::Stiffness, 1, 1)),
+            ("mass[0][1]", ParamTarget::Matrix(MatrixPart::Mass, 0, 1)),
+            (
+                "nonlinear[0].coefficients[2]",
+                ParamTarget::Element(0, "coefficients[2]".into()),
+            ),
+        ];
+        for (k, (name, target)) in cases.into_iter().enumerate() {
+            let id = ParamId(name.into());
+            let p = m.resolve_param(&id).expect(name);
+            assert_eq!(p.target, target, "{name}");
+            let v = 3.0 + k as f64;
+            assert!(m.set_param_of(&p, v), "{name}");
+            assert_eq!(m.param(&id), Some(v), "{name}");
+            assert_eq!(m.param_of(&p), Some(v), "{name}");
+        }
+        // Symmetric entry: both halves.
+        assert_eq!(m.stiffness()[(1, 1)], 4.0);
+        assert_eq!(m.mass()[(1, 0)], 5.0);
+        for bad in [
+            "speed",
+            "mass[2][0]",
+            "nonlinear[1].coefficient",
+            "stiffness[0]",
+            "x",
+        ] {
+            assert!(m.resolve_param(&ParamId(bad.into())).is_none(), "{bad}");
+            assert!(!m.set_param(&ParamId(bad.into()), 1.0), "{bad}");
+        }
+    }
 }

@@ -8,7 +8,7 @@
 use crate::models::spatial_pendulum::SpatialPendulum;
 use crate::models::thin_walled_beam::ThinWalledBeam;
 use crate::models::MechanicalModel;
-use crate::system::{FirstOrderSystem, ParamId, Status};
+use crate::system::{FirstOrderSystem, Param, ParamId, Status};
 use crate::time::{Dopri5, Method, Newmark, StateSpace, Stepper};
 use faer::MatMut;
 
@@ -160,6 +160,15 @@ impl FirstOrderSystem for Dynamics {
     }
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
         each!(self, s => s.set_param(id, value))
+    }
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        each!(self, s => s.resolve_param(id))
+    }
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        each!(self, s => s.param_of(p))
+    }
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        each!(self, s => s.set_param_of(p, value))
     }
     fn param_names(&self) -> Vec<String> {
         each!(self, s => s.param_names())

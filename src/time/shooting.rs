@@ -17,7 +17,7 @@
 use super::{Dopri5, IntegratorOptions, Variational};
 use crate::continuation::{Branch, ContinuationOptions, EventKind, Palc, StepOutcome};
 use crate::linalg::{eigenvalues, norm_inf, Lu, C64};
-use crate::system::{FirstOrderSystem, ParamId, Residual, Silent, Status};
+use crate::system::{FirstOrderSystem, Param, ParamId, Residual, Silent, Status};
 use faer::{Mat, MatMut};
 use serde::{Deserialize, Serialize};
 
@@ -57,6 +57,8 @@ pub struct Shooting<S: FirstOrderSystem> {
     /// The system.
     pub system: S,
     param: ParamId,
+    /// `param` resolved once.
+    handle: Param,
     nu: usize,
     autonomous: bool,
     n: usize,
@@ -88,12 +90,12 @@ impl<S: FirstOrderSystem> Shooting<S> {
         opts: ShootingOptions,
     ) -> Result<Self, String> {
         opts.validate()?;
-        if system.param(&param).is_none() {
+        let Some(handle) = system.resolve_param(&param) else {
             return Err(format!(
                 "parameter `{param}` is unknown; known: {}",
                 system.param_names().join(", ")
             ));
-        }
+        };
         let n = system.dim();
         if autonomous && opts.phase_component >= n {
             return Err(format!(
@@ -104,6 +106,7 @@ impl<S: FirstOrderSystem> Shooting<S> {
         let nv = n + n * (n + 1);
         Ok(Shooting {
             param,
+            handle,
             nu,
             autonomous,
             n,
@@ -166,8 +169,8 @@ impl<S: FirstOrderSystem> Shooting<S> {
     }
 
     fn apply(&mut self, p: f64) {
-        if self.system.param(&self.param) != Some(p) {
-            self.system.set_param(&self.param, p);
+        if self.system.param_of(&self.handle) != Some(p) {
+            self.system.set_param_of(&self.handle, p);
         }
     }
 
@@ -202,7 +205,7 @@ impl<S: FirstOrderSystem> Shooting<S> {
             self.z0[n + c * n + c] = 1.0;
         }
         let mut v = Variational::new(&mut self.system, &mut self.jac, n + 1)
-            .with_sensitivity(self.param.clone(), p);
+            .with_sensitivity(self.handle.clone(), p);
         self.var.init(&mut v, 0.0, &self.z0);
         self.last_status = self.var.integrate_to(&mut v, t_end);
         let z = self.var.x();
@@ -220,10 +223,10 @@ impl<S: FirstOrderSystem> Shooting<S> {
             let h = 1e-6 * p.abs().max(1e-2);
             let mut tp = [0.0; 2];
             for (k, s) in [1.0, -1.0].into_iter().enumerate() {
-                self.system.set_param(&self.param, p + s * h);
+                self.system.set_param_of(&self.handle, p + s * h);
                 tp[k] = self.system.forcing_period().unwrap_or(f64::NAN);
             }
-            self.system.set_param(&self.param, p);
+            self.system.set_param_of(&self.handle, p);
             self.dtdp = self.nu as f64 * (tp[0] - tp[1]) / (2.0 * h);
         }
         self.last_status.is_success() && z.iter().all(|v| v.is_finite())
@@ -416,12 +419,12 @@ impl<S: FirstOrderSystem> Residual for Shooting<S> {
             // ∂/∂p of the phase condition f_k(x₀; p).
             let h = 1e-6 * p.abs().max(1e-2);
             let k = self.opts.phase_component;
-            self.system.set_param(&self.param, p + h);
+            self.system.set_param_of(&self.handle, p + h);
             self.system.rhs_into(0.0, &u[..n], &mut self.f0);
             let fp = self.f0[k];
-            self.system.set_param(&self.param, p - h);
+            self.system.set_param_of(&self.handle, p - h);
             self.system.rhs_into(0.0, &u[..n], &mut self.f0);
-            self.system.set_param(&self.param, p);
+            self.system.set_param_of(&self.handle, p);
             out[n] = (fp - self.f0[k]) / (2.0 * h);
         }
     }

@@ -5,7 +5,9 @@
 //! with the analytic Jacobian ∂f/∂x = [[0, I], [−M⁻¹(K + ∂f_nl/∂q), −M⁻¹(C + ∂f_nl/∂q̇)]].
 
 use crate::linalg::Lu;
-use crate::system::{Context, ElementScratch, FirstOrderSystem, ParamId, SecondOrderSystem};
+use crate::system::{
+    Context, ElementScratch, FirstOrderSystem, Param, ParamId, ParamTarget, SecondOrderSystem,
+};
 use faer::MatMut;
 
 /// The state-space form of a mechanical system at excitation frequency ω [rad/s]. M⁻¹ is
@@ -224,32 +226,48 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
     }
 
     fn param(&self, id: &ParamId) -> Option<f64> {
-        if id.is_omega() {
-            Some(self.sys.synchronous_omega().unwrap_or(self.omega))
-        } else {
-            self.sys.param(id)
+        self.param_of(&self.resolve_param(id)?)
+    }
+
+    fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
+        match self.resolve_param(id) {
+            Some(p) => self.set_param_of(&p, value),
+            None => false,
+        }
+    }
+
+    /// ω, or the system's own parameters. On a system whose loads turn with the rotor ω is
+    /// the spin speed: `omega` resolves to `speed`.
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        if !id.is_omega() {
+            return self.sys.resolve_param(id);
+        }
+        if self.sys.synchronous_omega().is_none() {
+            return Some(Param::new(id, ParamTarget::Omega));
+        }
+        let speed = self.sys.resolve_param(&ParamId("speed".into()))?;
+        Some(Param::new(id, speed.target))
+    }
+
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        match p.target {
+            ParamTarget::Omega => Some(self.omega),
+            _ => self.sys.param_of(p),
         }
     }
 
     /// Sets ω or a system parameter (then K, C and, if it changed, M⁻¹ are refreshed; a change
     /// that makes M singular is refused and returns false).
-    fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
-        let synchronous = self.sys.synchronous_omega().is_some();
-        if id.is_omega() && !synchronous {
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        if p.target == ParamTarget::Omega {
             if !value.is_finite() || value <= 0.0 {
                 return false;
             }
             self.omega = value;
             return true;
         }
-        // On a system whose loads turn with the rotor, ω is the spin speed: either name sets it.
-        let id = &if id.is_omega() {
-            ParamId("speed".into())
-        } else {
-            id.clone()
-        };
-        let old = self.sys.param(id);
-        if !self.sys.set_param(id, value) {
+        let old = self.sys.param_of(p);
+        if !self.sys.set_param_of(p, value) {
             return false;
         }
         if let Some(w) = self.sys.synchronous_omega() {
@@ -260,7 +278,7 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         }
         // Singular mass: put the old value back.
         if let Some(v) = old {
-            self.sys.set_param(id, v);
+            self.sys.set_param_of(p, v);
             let _ = self.refresh();
         }
         false

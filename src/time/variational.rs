@@ -2,11 +2,11 @@
 //! x' = f(t, x), Y' = ∂f/∂x(t, x) Y, with Y an n × k matrix (k = n for the monodromy
 //! matrix Φ(T) from Y(0) = I; k = 1 for a tangent vector in Lyapunov exponents).
 
-use crate::system::{FirstOrderSystem, ParamId};
+use crate::system::{FirstOrderSystem, Param, ParamId};
 use faer::Mat;
 
 /// Parameter, its value, the difference step and scratch for f(p ± h).
-type Sensitivity = (ParamId, f64, f64, Vec<f64>, Vec<f64>);
+type Sensitivity = (Param, f64, f64, Vec<f64>, Vec<f64>);
 
 /// The augmented system z = [x; vec(Y)] (Y column-major) of dimension n(1 + k).
 pub struct Variational<'a, S: FirstOrderSystem + ?Sized> {
@@ -37,7 +37,7 @@ impl<'a, S: FirstOrderSystem + ?Sized> Variational<'a, S> {
     /// Makes the last of the columns a parameter sensitivity s = ∂x/∂p at parameter value
     /// `p` of `param`: s' = J s + ∂f/∂p, ∂f/∂p by central differences of the rhs with step
     /// h = 1e-6 max(|p|, 1e-2) (truncation ~h², rounding ~ε/h: both ≲ 1e-10 relative).
-    pub fn with_sensitivity(mut self, param: ParamId, p: f64) -> Self {
+    pub fn with_sensitivity(mut self, param: Param, p: f64) -> Self {
         let n = self.sys.dim();
         let h = 1e-6 * p.abs().max(1e-2);
         self.sens = Some((param, p, h, vec![0.0; n], vec![0.0; n]));
@@ -72,11 +72,11 @@ impl<S: FirstOrderSystem + ?Sized> FirstOrderSystem for Variational<'_, S> {
             }
         }
         if let Some((id, p, h, fp, fm)) = self.sens.as_mut() {
-            self.sys.set_param(id, *p + *h);
+            self.sys.set_param_of(id, *p + *h);
             self.sys.rhs_into(t, x, fp);
-            self.sys.set_param(id, *p - *h);
+            self.sys.set_param_of(id, *p - *h);
             self.sys.rhs_into(t, x, fm);
-            self.sys.set_param(id, *p);
+            self.sys.set_param_of(id, *p);
             let out = &mut dy[(self.k - 1) * n..self.k * n];
             for i in 0..n {
                 out[i] += (fp[i] - fm[i]) / (2.0 * *h);
@@ -92,6 +92,15 @@ impl<S: FirstOrderSystem + ?Sized> FirstOrderSystem for Variational<'_, S> {
     }
     fn set_param(&mut self, id: &ParamId, value: f64) -> bool {
         self.sys.set_param(id, value)
+    }
+    fn resolve_param(&self, id: &ParamId) -> Option<Param> {
+        self.sys.resolve_param(id)
+    }
+    fn param_of(&self, p: &Param) -> Option<f64> {
+        self.sys.param_of(p)
+    }
+    fn set_param_of(&mut self, p: &Param, value: f64) -> bool {
+        self.sys.set_param_of(p, value)
     }
     fn param_names(&self) -> Vec<String> {
         self.sys.param_names()
