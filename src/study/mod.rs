@@ -2,8 +2,11 @@
 
 pub mod composed;
 pub mod dynamics;
+pub mod elements;
 pub mod error;
 pub mod fixed;
+mod kinds;
+pub mod loads;
 pub mod output;
 mod replot;
 pub mod resolve;
@@ -128,45 +131,9 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
             "stability_map",
             "rotor: unstable regions of an asymmetric shaft in (speed, axial force), rotating frame",
         ),
-        (
-            "element",
-            "cubic_spring",
-            "f = coefficient·δ³ on `dof` or between `dofs = [i, j]`",
-        ),
-        (
-            "element",
-            "polynomial_spring",
-            "f = c1·δ + c2·δ² + c3·δ³ + … (`coefficients`)",
-        ),
-        (
-            "element",
-            "unilateral_spring",
-            "f = stiffness·(δ − gap) when δ > gap, else 0 (contact)",
-        ),
-        ("element", "quadratic_damper", "f = coefficient·δ'·|δ'|"),
-        (
-            "element",
-            "rub",
-            "rotor–stator rub at a node: radial clearance, penalty contact, Coulomb friction",
-        ),
-        (
-            "element",
-            "ball_bearing",
-            "rolling-element bearing: clearance, Hertzian balls, cage turning (varying compliance)",
-        ),
-        (
-            "element",
-            "polynomial",
-            "f_a = Σ_z C[a][z] Π_b q_b^E[z][b] over any DOFs (NLvib's polynomial stiffness)",
-        ),
-        (
-            "element",
-            "isotropic_cubic",
-            "γ (x² + y²)(x, y) at a node: a von Kármán shaft's stiffening",
-        ),
-        ("load", "unbalance", "m·e [kg·m] at a node, turning with the rotor (ω = Ω)"),
-        ("load", "gravity", "acceleration [g_x, g_y] on all the mass (consistent M·r·g)"),
-        ("load", "harmonic", "amplitude·cos(order·ω t + phase) at a DOF"),
-        ("load", "static", "a constant force at a DOF"),
     ]
+    .into_iter()
+    .chain(elements::catalogue().map(|(k, s)| ("element", k, s)))
+    .chain(loads::catalogue().map(|(k, s)| ("load", k, s)))
+    .collect()
 }

@@ -91,15 +91,6 @@ pub struct ForcingSpec {
     pub amplitude: Vec<f64>,
 }
 
-/// A nonlinear element: where it acts and its force law.
-#[derive(Clone, Debug)]
-pub struct ElementSpec {
-    /// `dof = i` (grounded) or `dofs = [i, j]` (between two DOFs).
-    pub attachment: AttachmentSpec,
-    /// The force law, from `kind`.
-    pub law: ElementLaw,
-}
-
 /// A DOF named by its index or by its label (`node3.x` on a rotor; `q3` on a matrix model).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(untagged)]
@@ -125,59 +116,6 @@ pub struct AttachmentSpec {
 impl AttachmentSpec {
     /// The keys an attachment takes.
     pub const KEYS: [&'static str; 3] = ["dof", "dofs", "node"];
-}
-
-/// Element force laws (δ the relative displacement).
-#[derive(Clone, Debug)]
-pub enum ElementLaw {
-    /// `cubic_spring`: f = coefficient · δ³ [N].
-    CubicSpring(CubicSpringSpec),
-    /// `polynomial_spring`: f = c₁ δ + c₂ δ² + c₃ δ³ + … [N].
-    PolynomialSpring(PolynomialSpringSpec),
-    /// `unilateral_spring`: f = stiffness · (δ − gap) when δ > gap, else 0 [N].
-    UnilateralSpring(UnilateralSpringSpec),
-    /// `quadratic_damper`: f = coefficient · δ̇ |δ̇| [N].
-    QuadraticDamper(QuadraticDamperSpec),
-    /// The rotor elements of [`super::composed`]: `rub`, `ball_bearing`, `polynomial`,
-    /// `isotropic_cubic`.
-    Rotor(super::composed::RotorElementSpec),
-}
-
-/// Keys of `cubic_spring`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CubicSpringSpec {
-    /// [N/m³].
-    pub coefficient: f64,
-}
-
-/// Keys of `polynomial_spring`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PolynomialSpringSpec {
-    /// c₁, c₂, … [N/m^k].
-    pub coefficients: Vec<f64>,
-}
-
-/// Keys of `unilateral_spring`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UnilateralSpringSpec {
-    /// Gap before contact [m].
-    pub gap: f64,
-    /// Contact stiffness [N/m].
-    pub stiffness: f64,
-    /// Rounds the kink over this length [m] (default 0: exact).
-    #[serde(default)]
-    pub smoothing: f64,
-}
-
-/// Keys of `quadratic_damper`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct QuadraticDamperSpec {
-    /// [N·s²/m²].
-    pub coefficient: f64,
 }
 
 fn default_harmonics() -> usize {
@@ -529,16 +467,14 @@ fn parse_attached(
                 let path = [Seg::from("model"), Seg::from("loads"), Seg::from(e)];
                 let t = tagged(src, v, &path, "a load")?;
                 let rest = Value::InlineTable(t.table.clone());
-                let load = super::composed::parse_load(src, &t.kind, rest, &path).unwrap_or_else(
-                    || {
-                        Err(unknown_kind(
-                            src,
-                            &path,
-                            &t.kind,
-                            super::composed::LOAD_KINDS,
-                        ))
-                    },
-                )?;
+                let load = super::loads::parse(src, &t.kind, rest, &path).unwrap_or_else(|| {
+                    Err(unknown_kind(
+                        src,
+                        &path,
+                        &t.kind,
+                        &super::loads::kind_names(),
+                    ))
+                })?;
                 attached.loads.push(load);
             }
         }
@@ -546,34 +482,23 @@ fn parse_attached(
     Ok(attached)
 }
 
-fn parse_element(src: &Source<'_>, value: Value, e: usize) -> Result<ElementSpec, StudyError> {
+fn parse_element(
+    src: &Source<'_>,
+    value: Value,
+    e: usize,
+) -> Result<super::elements::ElementSpec, StudyError> {
     let path = [Seg::from("model"), Seg::from("nonlinear"), Seg::from(e)];
     let mut t = tagged(src, value, &path, "a nonlinear element")?;
     let attachment = deserialize(src, t.take(&AttachmentSpec::KEYS), &path)?;
     let kind = t.kind.clone();
-    let rest = t.rest();
-    let law = match kind.as_str() {
-        "cubic_spring" => ElementLaw::CubicSpring(deserialize(src, rest, &path)?),
-        "polynomial_spring" => ElementLaw::PolynomialSpring(deserialize(src, rest, &path)?),
-        "unilateral_spring" => ElementLaw::UnilateralSpring(deserialize(src, rest, &path)?),
-        "quadratic_damper" => ElementLaw::QuadraticDamper(deserialize(src, rest, &path)?),
-        other => match super::composed::parse_element(src, other, rest, &path) {
-            Some(spec) => ElementLaw::Rotor(spec?),
-            None => {
-                return Err(unknown_kind(
-                    src,
-                    &path,
-                    other,
-                    &format!(
-                        "`cubic_spring`, `polynomial_spring`, `unilateral_spring`, \
-                         `quadratic_damper`, {}",
-                        super::composed::ELEMENT_KINDS
-                    ),
-                ))
-            }
-        },
-    };
-    Ok(ElementSpec { attachment, law })
+    super::elements::parse(src, attachment, &kind, t.rest(), &path).unwrap_or_else(|| {
+        Err(unknown_kind(
+            src,
+            &path,
+            &kind,
+            &super::elements::kind_names(),
+        ))
+    })
 }
 
 /// The analysis kinds, for messages.
