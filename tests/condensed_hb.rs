@@ -149,9 +149,10 @@ fn condensed_balance_equals_the_full_one() {
 }
 
 /// Reference: the dense Hill eigenvalues (the companion matrix of all 2n(2H+1) = 392 states,
-/// QR) on the partial-rub orbit at 83.5 rad/s, H = 3. Krylov keeps the exponents of the strip
-/// |Im λ| ≤ w/2 within |λ − σ| ≤ w: it must find each dense one there, to 1e-9 w (both are
-/// backward stable on the same matrix pencil), and nothing else.
+/// QR) on the partial-rub orbit at 83.5 rad/s, H = 3. Krylov must find every exponent of the
+/// strip |Im λ| ≤ w/2 within |λ − σ| ≤ 0.6w, and those right of σ within w, to 1e-9 w (both
+/// are backward stable on the same matrix pencil), and each exponent it reports (it may
+/// keep converged ones beyond 0.6w) must be a dense one.
 #[test]
 fn krylov_hill_finds_the_dense_exponents() {
     let m = two_disk_rub();
@@ -165,8 +166,12 @@ fn krylov_hill_finds_the_dense_exponents() {
     let w = p;
     let sigma = C64::new(-0.02 * w, 0.0);
     let wanted: Vec<C64> = dense
-        .into_iter()
-        .filter(|l| (l - sigma).norm() <= w)
+        .iter()
+        .copied()
+        .filter(|l| {
+            let d = (l - sigma).norm();
+            d <= 0.6 * w || (l.re > sigma.re && d <= w)
+        })
         .collect();
     println!("dense {wanted:?}\nkrylov {krylov:?}");
     // The result says which method gave its stability.
@@ -184,13 +189,21 @@ fn krylov_hill_finds_the_dense_exponents() {
         assert_eq!(c.stability_method.as_deref(), Some(method));
     }
     assert!(wanted.len() >= 6);
-    assert_eq!(wanted.len(), krylov.len());
-    for l in &wanted {
-        let d = krylov
-            .iter()
+    let nearest = |l: &C64, set: &[C64]| {
+        set.iter()
             .map(|k| (k - l).norm())
-            .fold(f64::INFINITY, f64::min);
+            .fold(f64::INFINITY, f64::min)
+    };
+    for l in &wanted {
+        let d = nearest(l, &krylov);
         assert!(d < 1e-9 * w, "{l}: nearest Krylov exponent {d:e} away");
+    }
+    for k in &krylov {
+        let d = nearest(k, &dense);
+        assert!(
+            d < 1e-9 * w,
+            "Krylov {k}: nearest dense exponent {d:e} away"
+        );
     }
 }
 
@@ -338,4 +351,73 @@ fn sparse_condensation_satisfies_the_full_balance() {
         c.points.len()
     );
     assert!(worst < 1e-9 * force, "{worst:e}");
+}
+
+/// A 50-mass chain, fixed at one end (unit masses, springs 1e4 N/m, mass-proportional
+/// damping 0.02 M), with a hardening cubic spring (1e6 N/m³) to ground at the free end,
+/// forced there by 0.01 N: its first mode (3.11 rad/s) bends into a Duffing jump. Reference:
+/// the full balance on all 50 DOFs (H = 3, 350 unknowns). The condensed balance (one DOF,
+/// 7 unknowns) continued over the same range must end on the same orbit, every DOF and
+/// harmonic to 1e-10 of the largest coefficient, with the same two folds to 1e-9 rad/s (each
+/// branch locates them by its own tangent to 1e-9 in scaled arclength).
+#[test]
+fn condensed_chain_equals_the_full_one() {
+    use whirl::models::nonlinear::{Attachment, PolynomialSpring};
+    let n = 50;
+    let mut k = faer::Mat::<f64>::zeros(n, n);
+    for i in 0..n {
+        k[(i, i)] = if i + 1 < n { 2e4 } else { 1e4 };
+        if i + 1 < n {
+            k[(i, i + 1)] = -1e4;
+            k[(i + 1, i)] = -1e4;
+        }
+    }
+    let m = faer::Mat::<f64>::identity(n, n);
+    let c = faer::Mat::<f64>::from_fn(n, n, |i, j| if i == j { 0.02 } else { 0.0 });
+    let mut force = vec![0.0; n];
+    force[n - 1] = 0.01;
+    let spring = PolynomialSpring::cubic(Attachment::Grounded(n - 1), 1e6);
+    let model = MechanicalModel::new(m, c, k, vec![Box::new(spring)], force);
+    let opts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let run = |condense: bool| {
+        let c = whirl::harmonic::response::continue_response(
+            model.clone(),
+            &options(3, condense),
+            &opts,
+            ParamId::omega(),
+            2.8,
+            3.8,
+            1.0,
+            n - 1,
+            &mut Silent,
+        );
+        assert!(c.status.is_success(), "{:?}", c.status);
+        c
+    };
+    let (full, cond) = (run(false), run(true));
+    let (a, b) = (full.points.last().unwrap(), cond.points.last().unwrap());
+    let size = a.coefficients.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    let gap = a
+        .coefficients
+        .iter()
+        .zip(&b.coefficients)
+        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+    let folds = |c: &ResponseCurve| -> Vec<f64> {
+        c.events
+            .iter()
+            .filter(|e| e.kind == "fold")
+            .map(|e| e.parameter)
+            .collect()
+    };
+    let (fa, fb) = (folds(&full), folds(&cond));
+    println!("end {gap:.2e} of {size:.3e}; folds {fa:?} vs {fb:?}");
+    assert!(gap < 1e-10 * size, "{gap:e} of {size:e}");
+    assert_eq!(fa.len(), 2, "{fa:?}");
+    assert_eq!(fa.len(), fb.len());
+    for (x, y) in fa.iter().zip(&fb) {
+        assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+    }
 }

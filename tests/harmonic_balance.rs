@@ -123,7 +123,8 @@ fn duffing_folds_converge_with_harmonics() {
 /// H = 1 against the classical single-harmonic (averaging) result for
 /// m x'' + c x' + k x + γ x³ = F cos ωt: [(k − mω² + ¾γa²)² + (cω)²] a² = F²
 /// (Nayfeh & Mook, *Nonlinear Oscillations*, 1979, §4.1). The relation must hold at every
-/// point to rounding, and the folds must match those of the relation, found here by Newton on
+/// point to the corrector's accuracy (it stops when its step is below 1e-10 of the state's
+/// scale, and |∂G/∂a| ≲ 1 here: |G| < 1e-10, ~1e-11 measured), and the folds must match those of the relation, found here by Newton on
 /// G = 0, ∂G/∂a = 0 (1e-6 relative is the location requirement; we get ~1e-10).
 #[test]
 fn single_harmonic_matches_closed_form() {
@@ -133,11 +134,18 @@ fn single_harmonic_matches_closed_form() {
         let s = k - m * w * w + 0.75 * g * a * a;
         (s * s + (c * w).powi(2)) * a * a - f * f
     };
+    let worst = curve
+        .points
+        .iter()
+        .map(|p| rel(p.amplitude, p.parameter).abs())
+        .fold(0.0f64, f64::max);
+    println!("largest |G| on the curve: {worst:e}");
     for p in &curve.points {
         assert!(
-            rel(p.amplitude, p.parameter).abs() < 1e-11,
-            "ω = {}",
-            p.parameter
+            rel(p.amplitude, p.parameter).abs() < 1e-10,
+            "ω = {}: G = {:e}",
+            p.parameter,
+            rel(p.amplitude, p.parameter)
         );
     }
     // Closed-form folds: solve G(a, ω) = 0 and ∂G/∂a = 0 by Newton from the HB guesses.

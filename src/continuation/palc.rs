@@ -207,6 +207,8 @@ pub struct Palc<'a, R: Residual + ?Sized> {
     scale: Vec<f64>,
     ds: f64,
     base: Option<Node>,
+    /// dt/ds over the last accepted step (the predictor's second-order term), once known.
+    curvature: Option<Vec<f64>>,
     lu_base: Lu,
     lu_new: Lu,
     lu_trial: Lu,
@@ -248,6 +250,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             scale: vec![1.0; n + 1],
             ds: opts.step,
             base: None,
+            curvature: None,
             lu_base: Lu::new(n + 1),
             lu_new: Lu::new(n + 1),
             lu_trial: Lu::new(n + 1),
@@ -420,7 +423,13 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
     /// Newton on `lu_trial` if the chord stalls. Returns the point and the iterations used.
     fn correct(&mut self, base_y: &[f64], base_t: &[f64], s: f64) -> Option<(Vec<f64>, usize)> {
         let n = self.n;
+        // Predictor: along the tangent, bent by the last step's change of tangent.
         let mut y: Vec<f64> = base_y.iter().zip(base_t).map(|(a, t)| a + s * t).collect();
+        if let Some(k) = &self.curvature {
+            for (yi, ki) in y.iter_mut().zip(k) {
+                *yi += 0.5 * s * s * ki;
+            }
+        }
         let tol = self.opts.tolerance;
         let max_it = self.opts.max_iterations;
         let mut last = f64::INFINITY;
@@ -462,6 +471,36 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 full = true;
             }
             last = step;
+        }
+        None
+    }
+
+    /// Newton at the parameter value `p` exactly, from `y` (bordered with p's unit row);
+    /// `None` if it does not converge.
+    fn land(&mut self, y: &[f64], p: f64) -> Option<Vec<f64>> {
+        let n = self.n;
+        let mut y = y.to_vec();
+        y[n] = p;
+        let mut row = vec![0.0; n + 1];
+        row[n] = 1.0;
+        for _ in 0..self.opts.max_iterations {
+            self.r.residual_into(&y[..n], p, &mut self.g[..n]);
+            self.branch.stats.residuals += 1;
+            self.g[n] = 0.0;
+            self.factor_bordered(Which::Trial, &y, &row);
+            self.lu_trial.solve_in_place(&mut self.g);
+            self.branch.stats.newton_iterations += 1;
+            let mut step = 0.0f64;
+            for i in 0..n {
+                y[i] -= self.g[i];
+                step = step.max(self.g[i].abs() / self.scale[i]);
+            }
+            if !step.is_finite() {
+                return None;
+            }
+            if step <= self.opts.tolerance {
+                return Some(y);
+            }
         }
         None
     }
@@ -545,15 +584,19 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
     /// Adds the Floquet multipliers to a located special point evaluated without them (the
     /// bound's point is evaluated in full by the step that lands on it).
     fn finalise(&mut self, test: Test, mut node: Node) -> Node {
-        if !matches!(test, Test::Bound { .. })
-            && self.opts.stability
-            && node.tests.multipliers.is_none()
-        {
+        if !matches!(test, Test::Bound { .. }) {
+            self.add_multipliers(&mut node);
+        }
+        node
+    }
+
+    /// The Floquet multipliers of `node` when stability is on and it has none yet.
+    fn add_multipliers(&mut self, node: &mut Node) {
+        if self.opts.stability && node.tests.multipliers.is_none() {
             let n = self.n;
             self.branch.stats.eigen_solves += 1;
             node.tests.multipliers = self.r.floquet_multipliers(&node.y[..n], node.y[n]);
         }
-        node
     }
 
     fn push_point(&mut self, node: &Node, event: Option<usize>) {
@@ -613,8 +656,12 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 }
                 match self.locate(Test::Bound { value: bound }, ds, f0, f1) {
                     Some((s, node, _)) => {
-                        y = node.y.clone();
-                        y[n] = y[n].clamp(lo, hi);
+                        // Located to the event tolerance; solved again on the bound itself.
+                        y = self.land(&node.y, bound).unwrap_or_else(|| {
+                            let mut y = node.y.clone();
+                            y[n] = y[n].clamp(lo, hi);
+                            y
+                        });
                         s_end = s;
                         finishing = true;
                     }
@@ -624,7 +671,9 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                     }
                 }
             }
-            let Some(node) = self.evaluate(&y, &base.t, Which::New, true) else {
+            // Stability only once the step is accepted (a rejected turn wastes no
+            // eigenproblem).
+            let Some(mut node) = self.evaluate(&y, &base.t, Which::New, false) else {
                 self.reject();
                 continue;
             };
@@ -637,6 +686,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 self.reject();
                 continue;
             }
+            self.add_multipliers(&mut node);
             // Special points inside the step.
             let mut found: Vec<Found> = Vec::new();
             if self.opts.events {
@@ -660,6 +710,13 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             self.push_point(&node, None);
             self.branch.stats.steps += 1;
             std::mem::swap(&mut self.lu_base, &mut self.lu_new);
+            self.curvature = (s_end > 0.0).then(|| {
+                node.t
+                    .iter()
+                    .zip(&base.t)
+                    .map(|(a, b)| (a - b) / s_end)
+                    .collect()
+            });
             self.base = Some(node);
             self.observer
                 .progress(((y[n] - self.p_start) / (self.p_end - self.p_start)).clamp(0.0, 1.0));
