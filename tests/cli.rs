@@ -506,17 +506,19 @@ fn rotor_studies_list_report_and_replot() {
 }
 
 /// Campbell orders are distinct and at most 32 (each order is crossed with every mode and each
-/// crossing refined: 2000 repeated orders took minutes and ignored Ctrl-C).
+/// crossing refined: 2000 repeated orders took minutes and ignored Ctrl-C). `orders = []`
+/// draws the diagram without lines and critical speeds; a critical-speed analysis needs one.
 #[test]
 fn campbell_orders_are_bounded_and_distinct() {
-    let study = |orders: &str| {
+    let study_of = |kind: &str, orders: &str| {
         format!(
             "name = \"r\"\n[model]\nkind = \"rotor\"\nmaterial = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
              shaft = [ {{ length = 0.5, outer_diameter = 0.05, elements = 4 }} ]\n\
              bearings = [ {{ node = 0, kxx = 1.0e6, kyy = 1.0e6 }}, {{ node = 4, kxx = 1.0e6, kyy = 1.0e6 }} ]\n\
-             [[analysis]]\nname = \"c\"\nkind = \"campbell\"\nspeed = [0.0, 100.0]\npoints = 5\nmodes = 2\norders = {orders}\n"
+             [[analysis]]\nname = \"c\"\nkind = \"{kind}\"\nspeed = [0.0, 100.0]\npoints = 5\nmodes = 2\norders = {orders}\n"
         )
     };
+    let study = |orders: &str| study_of("campbell", orders);
     let many = format!(
         "[{}]",
         (1..=33)
@@ -532,6 +534,32 @@ fn campbell_orders_are_bounded_and_distinct() {
             "listed twice",
         ),
         (study(&many), format!("13:{at_33}"), "at most 32 orders"),
+        (
+            study_of("critical_speeds", "[]"),
+            "13:10".to_string(),
+            "at least one order",
+        ),
     ]);
     support::assert_accepted(&study("[1.0, 2.0, 0.5]"));
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("no_orders.toml");
+    std::fs::write(&path, study("[]")).unwrap();
+    let status = whirl()
+        .args(["run", path.to_str().unwrap(), "--out"])
+        .arg(tmp.path().join("out"))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(0));
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("out").join("c.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["orders"].as_array().unwrap().len(), 0);
+    assert_eq!(json["critical_speeds"].as_array().unwrap().len(), 0);
+    assert_eq!(json["speeds"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        json["points"].as_array().unwrap().len(),
+        10,
+        "2 modes at 5 speeds"
+    );
 }

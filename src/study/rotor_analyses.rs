@@ -98,7 +98,8 @@ pub struct SweepSpec {
     /// Tracked modes (default 6).
     #[serde(default = "six")]
     pub modes: usize,
-    /// Excitation orders n of the n × Ω lines (default [1]).
+    /// Excitation orders n of the n × Ω lines (default [1]; `[]` on a Campbell diagram:
+    /// no lines, no critical speeds).
     #[serde(default = "synchronous")]
     pub orders: Vec<f64>,
 }
@@ -228,7 +229,9 @@ pub fn validate(
                 1,
                 max_modes.saturating_sub(4).max(1),
             )?;
-            if s.orders.is_empty() {
+            // A Campbell diagram without order lines skips the critical-speed refinement;
+            // a critical-speed analysis needs a line to cross.
+            if s.orders.is_empty() && matches!(a, RotorAnalysis::CriticalSpeeds(_)) {
                 return Err(src.at(
                     &path!["analysis", i, "orders"],
                     "expected at least one order n > 0",
