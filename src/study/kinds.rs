@@ -66,3 +66,54 @@ macro_rules! kind_table {
     };
 }
 pub(crate) use kind_table;
+
+/// Where in the study a listed table sits (`[model] nonlinear[e]`, `loads[l]`), with the
+/// checks that name its keys.
+pub struct Keys<'s> {
+    /// The study file.
+    pub src: &'s Source<'s>,
+    list: &'static str,
+    index: usize,
+}
+
+impl<'s> Keys<'s> {
+    /// Entry `index` of `[model] list`.
+    pub fn new(src: &'s Source<'s>, list: &'static str, index: usize) -> Self {
+        Keys { src, list, index }
+    }
+
+    /// The table's index in its list.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// The path of key `k` of this table.
+    pub fn key(&self, k: &str) -> Vec<Seg> {
+        crate::path!["model", self.list, self.index, k].to_vec()
+    }
+
+    /// The path of this table.
+    pub fn table(&self) -> Vec<Seg> {
+        crate::path!["model", self.list, self.index].to_vec()
+    }
+
+    /// The path of entry `i` of list key `k`.
+    pub fn entry(&self, k: &str, i: usize) -> Vec<Seg> {
+        crate::path!["model", self.list, self.index, k, i].to_vec()
+    }
+
+    /// A finite value, or an error at key `k`.
+    pub fn finite(&self, v: f64, k: &str) -> Result<(), StudyError> {
+        super::resolve::finite(self.src, v, &self.key(k))
+    }
+
+    /// A value ≥ 0 (finite), or an error at key `k` saying it expected `what`.
+    pub fn non_negative(&self, v: f64, k: &str, what: &str) -> Result<(), StudyError> {
+        super::composed::non_negative(self.src, v, &self.key(k), what)
+    }
+
+    /// An error at key `k`.
+    pub fn error(&self, k: &str, msg: impl Into<String>) -> StudyError {
+        self.src.at(&self.key(k), msg)
+    }
+}

@@ -13,7 +13,7 @@ mod unilateral_spring;
 
 use super::composed::DofMap;
 use super::error::{Seg, Source, StudyError};
-use super::resolve::finite;
+use super::kinds::Keys;
 use super::schema::AttachmentSpec;
 use crate::models::nonlinear::Attachment;
 use crate::system::LocalNonlinearity;
@@ -92,8 +92,7 @@ impl ElementSpec {
         map: &DofMap<'_>,
     ) -> Result<Box<dyn LocalNonlinearity>, StudyError> {
         let at = Placement {
-            src,
-            e,
+            keys: Keys::new(src, "nonlinear", e),
             attachment: &self.attachment,
             map,
         };
@@ -104,49 +103,19 @@ impl ElementSpec {
 /// Where an element is being built: the study, its index, its attachment keys and the
 /// model's DOF names, with the checks every kind shares.
 pub struct Placement<'s, 'm> {
-    /// The study file.
-    pub src: &'s Source<'s>,
-    e: usize,
+    keys: Keys<'s>,
     attachment: &'s AttachmentSpec,
     map: &'s DofMap<'m>,
 }
 
+impl<'s> std::ops::Deref for Placement<'s, '_> {
+    type Target = Keys<'s>;
+    fn deref(&self) -> &Keys<'s> {
+        &self.keys
+    }
+}
+
 impl Placement<'_, '_> {
-    /// The element's index in `nonlinear = [...]`.
-    pub fn index(&self) -> usize {
-        self.e
-    }
-
-    /// The path of key `k` of this element.
-    pub fn key(&self, k: &str) -> Vec<Seg> {
-        crate::path!["model", "nonlinear", self.e, k].to_vec()
-    }
-
-    /// The path of this element's table.
-    pub fn table(&self) -> Vec<Seg> {
-        crate::path!["model", "nonlinear", self.e].to_vec()
-    }
-
-    /// The path of entry `i` of list key `k`.
-    pub fn entry(&self, k: &str, i: usize) -> Vec<Seg> {
-        crate::path!["model", "nonlinear", self.e, k, i].to_vec()
-    }
-
-    /// A finite value, or an error at key `k`.
-    pub fn finite(&self, v: f64, k: &str) -> Result<(), StudyError> {
-        finite(self.src, v, &self.key(k))
-    }
-
-    /// A value ≥ 0 (finite), or an error at key `k` saying it expected `what`.
-    pub fn non_negative(&self, v: f64, k: &str, what: &str) -> Result<(), StudyError> {
-        super::composed::non_negative(self.src, v, &self.key(k), what)
-    }
-
-    /// An error at key `k`.
-    pub fn error(&self, k: &str, msg: impl Into<String>) -> StudyError {
-        self.src.at(&self.key(k), msg)
-    }
-
     /// A scalar element's attachment: `dof = i` (grounded) or `dofs = [i, j]` (between).
     pub fn scalar(&self) -> Result<Attachment, StudyError> {
         let a = self.attachment;

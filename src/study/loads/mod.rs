@@ -9,7 +9,7 @@ mod unbalance;
 
 use super::composed::DofMap;
 use super::error::{Seg, Source, StudyError};
-use super::resolve::finite;
+use super::kinds::Keys;
 use crate::models::Load;
 use faer::Mat;
 use serde::de::DeserializeOwned;
@@ -80,47 +80,31 @@ impl LoadSpec {
         map: &DofMap<'_>,
         mass: &mut dyn FnMut() -> Mat<f64>,
     ) -> Result<Load, StudyError> {
-        let mut at = LoadSite { src, l, map, mass };
+        let mut at = LoadSite {
+            keys: Keys::new(src, "loads", l),
+            map,
+            mass,
+        };
         self.keys.build(&mut at)
     }
 }
 
 /// Where a load is being built: the study, its index and the model's DOFs.
 pub struct LoadSite<'s, 'm> {
-    /// The study file.
-    pub src: &'s Source<'s>,
-    l: usize,
+    keys: Keys<'s>,
     /// The model's DOF names.
     pub map: &'s DofMap<'m>,
     mass: &'s mut dyn FnMut() -> Mat<f64>,
 }
 
+impl<'s> std::ops::Deref for LoadSite<'s, '_> {
+    type Target = Keys<'s>;
+    fn deref(&self) -> &Keys<'s> {
+        &self.keys
+    }
+}
+
 impl LoadSite<'_, '_> {
-    /// The path of key `k` of this load.
-    pub fn key(&self, k: &str) -> Vec<Seg> {
-        crate::path!["model", "loads", self.l, k].to_vec()
-    }
-
-    /// The path of this load's table.
-    pub fn table(&self) -> Vec<Seg> {
-        crate::path!["model", "loads", self.l].to_vec()
-    }
-
-    /// The path of entry `i` of list key `k`.
-    pub fn entry(&self, k: &str, i: usize) -> Vec<Seg> {
-        crate::path!["model", "loads", self.l, k, i].to_vec()
-    }
-
-    /// A finite value, or an error at key `k`.
-    pub fn finite(&self, v: f64, k: &str) -> Result<(), StudyError> {
-        finite(self.src, v, &self.key(k))
-    }
-
-    /// An error at key `k`.
-    pub fn error(&self, k: &str, msg: impl Into<String>) -> StudyError {
-        self.src.at(&self.key(k), msg)
-    }
-
     /// The structure's mass matrix.
     pub fn mass(&mut self) -> Mat<f64> {
         (self.mass)()

@@ -29,12 +29,7 @@ impl LoadKind for Unbalance {
     fn build(&self, at: &mut LoadSite<'_, '_>) -> Result<Load, StudyError> {
         let dofs = self.dofs.as_ref().map(|d| &d[..]);
         let (x, y) = at.map.pair(at.src, self.node, dofs, &at.table())?;
-        crate::study::composed::non_negative(
-            at.src,
-            self.magnitude,
-            &at.key("magnitude"),
-            "an unbalance m·e [kg·m]",
-        )?;
+        at.non_negative(self.magnitude, "magnitude", "an unbalance m·e [kg·m]")?;
         at.finite(self.phase, "phase")?;
         Ok(Load::Unbalance {
             x,
