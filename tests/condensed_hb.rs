@@ -187,6 +187,14 @@ fn krylov_hill_finds_the_dense_exponents() {
             &mut Silent,
         );
         assert_eq!(c.stability_method.as_deref(), Some(method));
+        // Its cost: the dense companion matrix's order 2n(2H+1), or the mean Krylov
+        // dimension (at least the 8 strip exponents kept here, well below the dense order).
+        let order = c.stability_order.expect("stability was computed");
+        if condense {
+            assert!((8.0..200.0).contains(&order), "Krylov dimension {order}");
+        } else {
+            assert_eq!(order, (2 * n * 7) as f64);
+        }
     }
     assert!(wanted.len() >= 6);
     let nearest = |l: &C64, set: &[C64]| {

@@ -172,6 +172,9 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     pub(super) nl_pos: Vec<usize>,
     /// The elimination of the linear DOFs, when condensed.
     pub(super) condensation: Option<super::condensed::Condensation>,
+    /// Orders of the stability eigenproblems solved (sum, count): the dense Hill matrix's
+    /// 2n(2H+1), or the Krylov dimension.
+    pub(super) stability_orders: (usize, usize),
 }
 
 impl<S: SecondOrderSystem> HarmonicBalance<S> {
@@ -269,6 +272,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             stride: n,
             nl_pos: nl_dofs.clone(),
             condensation: None,
+            stability_orders: (0, 0),
             nl_dofs,
             fft,
             ifft,
@@ -316,6 +320,12 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
                 .param_of(&self.handle)
                 .unwrap_or(self.omega / order);
         self
+    }
+
+    /// The mean order of the stability eigenproblems solved so far (`None`: none).
+    pub fn mean_stability_order(&self) -> Option<f64> {
+        let (sum, count) = self.stability_orders;
+        (count > 0).then(|| sum as f64 / count as f64)
     }
 
     /// Whether the continuation parameter is ω itself.
@@ -785,6 +795,8 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
         if self.condensation.is_some() {
             return super::hill_krylov::floquet_multipliers(self, x, p);
         }
+        self.stability_orders.0 += 2 * self.n * (2 * self.h + 1);
+        self.stability_orders.1 += 1;
         super::hill::floquet_multipliers(self, x, p)
     }
 }

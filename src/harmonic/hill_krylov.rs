@@ -68,8 +68,21 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
     let (j0, j1) = hb.element_hill_blocks(x, p);
     let mut cond = hb.condensation.take()?;
     let mut krylov_size = cond.krylov;
-    let out = exponents(hb, &mut cond, p, j0, j1.as_ref(), &mut krylov_size);
+    let mut used = 0;
+    let out = exponents(
+        hb,
+        &mut cond,
+        p,
+        j0,
+        j1.as_ref(),
+        &mut krylov_size,
+        &mut used,
+    );
     cond.krylov = krylov_size;
+    if out.is_some() {
+        hb.stability_orders.0 += used;
+        hb.stability_orders.1 += 1;
+    }
     hb.condensation = Some(cond);
     out
 }
@@ -81,6 +94,7 @@ fn exponents<S: SecondOrderSystem>(
     j0: Mat<f64>,
     j1: Option<&Mat<f64>>,
     krylov_size: &mut usize,
+    used: &mut usize,
 ) -> Option<Vec<C64>> {
     let w = hb.base_frequency(p);
     let sigma = SHIFT * w;
@@ -147,6 +161,7 @@ fn exponents<S: SecondOrderSystem>(
             return None;
         }
         if let Some(mut ev) = done {
+            *used = steps;
             *krylov_size = if steps == start {
                 steps.saturating_sub(STEP)
             } else {

@@ -80,6 +80,11 @@ pub struct ResponseCurve {
     /// absent without stability.
     #[serde(default)]
     pub stability_method: Option<String>,
+    /// The mean order of the eigenproblem solved per stability evaluation, its cost: the
+    /// dense Hill matrix's 2n(2H+1), the Krylov dimension of `hill_krylov`, the monodromy
+    /// matrix's n (absent without stability).
+    #[serde(default)]
+    pub stability_order: Option<f64>,
 }
 
 /// Per-DOF max |q| of an HB state with `n` DOFs.
@@ -145,6 +150,7 @@ pub fn curve_from_branch(
         status: branch.status,
         stats: branch.stats,
         stability_method: None,
+        stability_order: None,
     }
 }
 
@@ -245,6 +251,7 @@ fn continue_hb<S: SecondOrderSystem>(
     };
     let mut curve = curve_from_branch(branch, kind, omega, response_dof, n, &hb_opts);
     curve.stability_method = stability.then(|| method.to_string());
+    curve.stability_order = hb.mean_stability_order().filter(|_| stability);
     curve
 }
 

@@ -304,6 +304,7 @@ mod tests {
             status: Status::Success,
             stats: Default::default(),
             stability_method: None,
+            stability_order: None,
         }
     }
 

@@ -626,6 +626,7 @@ fn shooting(
         status: Status::Success,
         stats: Default::default(),
         stability_method: s.continuation.stability.then(|| "monodromy".to_string()),
+        stability_order: s.continuation.stability.then_some(n as f64),
     };
     let guess = settle(
         &mut d,
