@@ -77,6 +77,25 @@ fn branch(m: &MechanicalModel, h: usize, condense: bool, from: f64, to: f64) -> 
     c
 }
 
+/// The largest |a − b| over the entries, and the largest |a|.
+fn largest_gap(a: &[f64], b: &[f64]) -> (f64, f64) {
+    let size = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    let gap = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+    (gap, size)
+}
+
+/// The parameter values of a curve's folds.
+fn folds(c: &ResponseCurve) -> Vec<f64> {
+    c.events
+        .iter()
+        .filter(|e| e.kind == "fold")
+        .map(|e| e.parameter)
+        .collect()
+}
+
 /// The condensed unknowns (m per block) of a full HB state (n per block).
 fn condensed_state(full: &[f64], n: usize, keep: &[usize]) -> Vec<f64> {
     (0..full.len() / n)
@@ -120,25 +139,13 @@ fn condensed_balance_equals_the_full_one() {
     // Both land on the bound (to the landing's rounding: the response moves ~1e-5 m per rad/s).
     assert!((a.parameter - 86.6).abs() < 1e-9 && (b.parameter - 86.6).abs() < 1e-9);
     assert_eq!(a.coefficients.len(), b.coefficients.len());
-    let size = a.coefficients.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-    let gap = a
-        .coefficients
-        .iter()
-        .zip(&b.coefficients)
-        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+    let (gap, size) = largest_gap(&a.coefficients, &b.coefficients);
     println!(
         "end state: {gap:.2e} of {size:.3e}; {} vs {} points",
         full.points.len(),
         cond.points.len()
     );
     assert!(gap < 1e-10 * size, "{gap:e} of {size:e}");
-    let folds = |c: &ResponseCurve| -> Vec<f64> {
-        c.events
-            .iter()
-            .filter(|e| e.kind == "fold")
-            .map(|e| e.parameter)
-            .collect()
-    };
     let (fa, fb) = (folds(&full), folds(&cond));
     println!("folds {fa:?} vs {fb:?}");
     assert_eq!(fa.len(), 2);
@@ -407,19 +414,7 @@ fn condensed_chain_equals_the_full_one() {
     };
     let (full, cond) = (run(false), run(true));
     let (a, b) = (full.points.last().unwrap(), cond.points.last().unwrap());
-    let size = a.coefficients.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-    let gap = a
-        .coefficients
-        .iter()
-        .zip(&b.coefficients)
-        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
-    let folds = |c: &ResponseCurve| -> Vec<f64> {
-        c.events
-            .iter()
-            .filter(|e| e.kind == "fold")
-            .map(|e| e.parameter)
-            .collect()
-    };
+    let (gap, size) = largest_gap(&a.coefficients, &b.coefficients);
     let (fa, fb) = (folds(&full), folds(&cond));
     println!("end {gap:.2e} of {size:.3e}; folds {fa:?} vs {fb:?}");
     assert!(gap < 1e-10 * size, "{gap:e} of {size:e}");
