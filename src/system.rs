@@ -162,6 +162,29 @@ pub trait LocalNonlinearity: Send + Sync {
     fn param(&self, name: &str) -> Option<f64>;
     /// Sets a named scalar; returns false when the name is unknown.
     fn set_param(&mut self, name: &str, value: f64) -> bool;
+    /// The film of a fluid-film bearing or damper (`None` for every other element): what
+    /// static equilibria and their linearised coefficients report per bearing.
+    fn film(&self) -> Option<Film> {
+        None
+    }
+}
+
+/// A fluid film's geometry, as equilibrium analyses report it (eccentricity ratio,
+/// Sommerfeld number). Its element's local DOFs start with the journal's x, y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Film {
+    /// Journal radius R [m].
+    pub radius: f64,
+    /// Film length L [m].
+    pub length: f64,
+    /// Radial clearance c [m].
+    pub clearance: f64,
+    /// Dynamic viscosity μ [Pa·s].
+    pub viscosity: f64,
+    /// Whether the journal turns with the rotor (a journal bearing; not a damper).
+    pub spins: bool,
+    /// The film centre's offset from the element's reference position [m].
+    pub offset: [f64; 2],
 }
 
 /// A forced mechanical system
@@ -559,6 +582,12 @@ pub enum Status {
     /// response scale of the arclength metric) at parameter `at`, as on the asymptote of an
     /// undamped linear resonance; `norm` is that largest |u_i|. The points before are kept.
     Unbounded { at: f64, norm: f64, bound: f64 },
+    /// No static equilibrium beyond speed `at` [rad/s]: the films cannot carry the load
+    /// (Newton failed however small the speed step). The speeds before are kept.
+    NoEquilibrium { at: f64 },
+    /// A journal reached its bearing's wall (eccentricity ratio past the film's limit) at
+    /// speed (or time) `at`. The points before are kept.
+    BearingContact { at: f64 },
 }
 
 impl Status {
@@ -586,6 +615,8 @@ impl Status {
             Status::Interrupted { .. } => "interrupted",
             Status::UnstableStep { .. } => "unstable_step",
             Status::Unbounded { .. } => "unbounded",
+            Status::NoEquilibrium { .. } => "no_equilibrium",
+            Status::BearingContact { .. } => "bearing_contact",
         }
     }
 }

@@ -100,8 +100,17 @@ fn run_and_check(study: &Path, only: Option<&str>) {
         // as `null` that could not be read back).
         support::assert_replots(&tmp.path().join(format!("{name}.json")));
         // Branches: one CSV row per point, header first.
+        // (Bearing equilibria: a row per film and point.)
         if let Some(points) = json["points"].as_array() {
-            assert_eq!(csv.lines().count() - 1, points.len(), "{name}");
+            let rows = if json["kind"] == "bearing_equilibrium" {
+                points
+                    .iter()
+                    .map(|p| p["films"].as_array().unwrap().len())
+                    .sum()
+            } else {
+                points.len()
+            };
+            assert_eq!(csv.lines().count() - 1, rows, "{name}");
         }
     }
 }

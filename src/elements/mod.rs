@@ -4,14 +4,20 @@
 //! * [`Polynomial`] — a polynomial force over several DOFs.
 //! * [`Rub`] — rotor–stator rub: radial contact with Coulomb friction at a node.
 //! * [`BallBearing`] — a ball bearing with clearance, Hertz contacts and varying compliance.
+//! * [`FilmBearing`] — a short fluid-film journal bearing or squeeze-film damper
+//!   ([`short_film`]: the Reynolds film and its closed-form integrals).
 
 pub mod ball_bearing;
+pub mod film_bearing;
 pub mod polynomial;
 pub mod rub;
+pub mod short_film;
 
 pub use ball_bearing::BallBearing;
+pub use film_bearing::FilmBearing;
 pub use polynomial::Polynomial;
 pub use rub::Rub;
+pub use short_film::{Cavitation, ShortFilm};
 
 /// Central differences of an element's own force, for the Jacobian tests: ∂f/∂q and ∂f/∂q̇
 /// (row-major m × m) at (`q`, `v`) in `ctx`, with steps `hq` in q and `hv` in q̇.

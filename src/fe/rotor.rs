@@ -406,6 +406,24 @@ impl Rotor {
         self
     }
 
+    /// Adds the bearings `extra` (on existing nodes: linearised film bearings), keeping
+    /// everything else, the stationary damping included.
+    ///
+    /// # Panics
+    /// If a bearing names a node the rotor does not have.
+    pub fn with_bearings(mut self, extra: Vec<Bearing>) -> Self {
+        for b in &extra {
+            assert!(
+                b.node < self.nodes && b.to_node.is_none_or(|t| t < self.nodes),
+                "bearing on a node the rotor does not have"
+            );
+        }
+        self.bearings.extend(extra);
+        self.now = OnceLock::new();
+        self.layout = self.layout();
+        self
+    }
+
     /// The dense speed-independent matrices, assembled on first use.
     fn dense(&self) -> &Parts<Mat<f64>> {
         self.dense.get_or_init(|| {

@@ -367,7 +367,14 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     }
 
     /// Linear response (no nonlinear forces) at continuation value `p`: the usual start guess.
+    /// On fluid films (which alone may carry the structure) it is the static equilibrium in
+    /// the constant block, the harmonics zero.
     pub fn linear_guess(&mut self, p: f64) -> Vec<f64> {
+        if crate::modal::equilibrium::has_films(&self.system) {
+            if let Some(u) = self.equilibrium_guess(p) {
+                return u;
+            }
+        }
         if self.condensation.is_some() {
             return self.condensed_linear_guess(p);
         }
@@ -390,6 +397,21 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         // has a zero block. Λ is block diagonal by harmonic, so solve block by block: an
         // unforced block's response is zero whether or not it is singular.
         self.blockwise_linear_solve(a.as_ref(), &rhs)
+    }
+
+    /// The static equilibrium at `p` as unknowns (the constant block; `None` if not found).
+    fn equilibrium_guess(&mut self, p: f64) -> Option<Vec<f64>> {
+        self.apply_param(p);
+        let q = crate::modal::equilibrium::static_equilibrium(&mut self.system)?;
+        let mut u = vec![0.0; self.dim()];
+        if self.condensation.is_some() {
+            for (slot, &d) in self.nl_dofs.iter().enumerate() {
+                u[slot] = q[d];
+            }
+        } else {
+            u[..self.n].copy_from_slice(&q);
+        }
+        Some(u)
     }
 
     /// Solves Λ x = f harmonic block by block (Λ from [`Self::linear_into`]), leaving the

@@ -6,6 +6,7 @@ pub mod arnoldi;
 pub mod axisymmetry;
 pub mod campbell;
 pub mod critical_speeds;
+pub mod equilibrium;
 pub mod exact_timoshenko;
 pub mod hessenberg;
 pub mod hysteretic;
@@ -19,6 +20,7 @@ pub mod unbalance;
 
 pub use campbell::{campbell, CampbellOptions, CampbellPoint, CampbellResult, CriticalSpeed};
 pub use critical_speeds::{critical_speed_analysis, CriticalSpeedsResult};
+pub use equilibrium::{equilibria, EquilibriumPoint, EquilibriumResult, FilmPoint};
 pub use modal::{modal, ModalOptions, ModalResult, Mode, Whirl};
 pub use stability::{stability, StabilityResult};
 pub use stability_map::{stability_map, StabilityMapPoint, StabilityMapResult};

@@ -84,7 +84,8 @@ impl std::fmt::Debug for MechanicalModel {
 }
 
 impl MechanicalModel {
-    /// Builds the model; `force` is the cosine amplitude per DOF [N] at harmonic 1 of ω.
+    /// Builds the model; `force` is the cosine amplitude per DOF [N] at harmonic 1 of ω. With
+    /// a journal bearing among the elements it has the parameter `speed`.
     pub fn new(
         mass: Mat<f64>,
         damping: Mat<f64>,
@@ -92,6 +93,8 @@ impl MechanicalModel {
         elements: Vec<Box<dyn LocalNonlinearity>>,
         force: Vec<f64>,
     ) -> Self {
+        // A journal bearing turns with a shaft: the model has a spin speed.
+        let has_speed = elements.iter().any(|e| e.film().is_some_and(|f| f.spins));
         let mut m = MechanicalModel {
             structure: Structure::Dense {
                 mass,
@@ -101,7 +104,7 @@ impl MechanicalModel {
             elements,
             loads: Loads::default(),
             speed: 0.0,
-            has_speed: false,
+            has_speed,
             profile: None,
             force_shape: force,
             force_harmonic: 1,
@@ -145,8 +148,9 @@ impl MechanicalModel {
     pub fn with_loads(mut self, loads: Loads, speed: f64) -> Self {
         self.has_speed |= loads.has_unbalance();
         self.loads = loads;
-        self.speed = speed;
-        self.update_forcing();
+        // The rotor's C(Ω), K(Ω) follow too (setting only the field left a rotor at its old
+        // speed, which a later set to the same value does not repair).
+        self.set_speed(speed);
         self
     }
 

@@ -1,11 +1,13 @@
 //! Plots: one function per result type; depends on result types only.
 
+mod bearing;
 mod response;
 mod rotor;
 mod style;
 mod time;
 mod waterfall;
 
+pub use bearing::bearing_equilibrium;
 pub use response::{fold_curve, response_curve};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};

@@ -19,7 +19,7 @@ const BACKWARD: RGBColor = RGBColor(200, 50, 40);
 const MIXED: RGBColor = RGBColor(120, 120, 120);
 const AXIAL: RGBColor = RGBColor(40, 150, 60);
 const TORSIONAL: RGBColor = RGBColor(140, 70, 170);
-const PALETTE: [RGBColor; 8] = [
+pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 90, 180),
     RGBColor(200, 50, 40),
     RGBColor(40, 150, 60),
@@ -40,14 +40,14 @@ fn whirl_colour(w: Whirl) -> RGBColor {
     }
 }
 
-fn ranges(data: &[(f64, f64)]) -> ((f64, f64), (f64, f64)) {
+pub(super) fn ranges(data: &[(f64, f64)]) -> ((f64, f64), (f64, f64)) {
     match style::bounds(data) {
         Some((x, y)) => (style::padded(x.0, x.1), style::padded(y.0, y.1)),
         None => ((0.0, 1.0), (0.0, 1.0)),
     }
 }
 
-fn sample(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+pub(super) fn sample(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], c.stroke_width(style::LINE_WIDTH))
 }
 

@@ -131,6 +131,12 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
             "stability_map",
             "rotor: unstable regions of an asymmetric shaft in (speed, axial force), rotating frame",
         ),
+        (
+            "analysis",
+            "bearing_equilibrium",
+            "rotor on film bearings: static equilibrium over speed, eccentricity, attitude, \
+             Sommerfeld number, the 8 linearised coefficients",
+        ),
     ]
     .into_iter()
     .chain(elements::catalogue().map(|(k, s)| ("element", k, s)))

@@ -44,6 +44,10 @@ const KINDS: &[(&str, u32)] = &[
     ("stability", crate::modal::modal::SCHEMA_VERSION),
     ("unbalance_response", crate::modal::modal::SCHEMA_VERSION),
     ("stability_map", crate::modal::modal::SCHEMA_VERSION),
+    (
+        "bearing_equilibrium",
+        crate::modal::equilibrium::SCHEMA_VERSION,
+    ),
 ];
 
 /// A located problem in a result file: the JSON path of the field and what is wrong.
@@ -445,6 +449,21 @@ impl Consistent for crate::modal::UnbalanceResult {
                 p.responses.len(),
                 self.nodes.len(),
                 "one per node",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl Consistent for crate::modal::EquilibriumResult {
+    fn consistent(&self) -> Result<(), String> {
+        let films = self.points.first().map_or(0, |p| p.films.len());
+        for (k, p) in self.points.iter().enumerate() {
+            same(
+                &format!("points[{k}].films"),
+                p.films.len(),
+                films,
+                "one per film, as at the first speed",
             )?;
         }
         Ok(())

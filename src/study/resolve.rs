@@ -251,7 +251,9 @@ fn compose_rotor(
         ));
     }
     let (elements, loads) = super::composed::build(src, attached, &map, || rotor.mass().clone())?;
-    Ok(wanted.then(|| MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads)))
+    // Film bearings enter the linear analyses through the rotor's equilibrium on them.
+    let films = elements.iter().any(|e| e.film().is_some());
+    Ok((wanted || films).then(|| MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads)))
 }
 
 fn build_model(src: &Source<'_>, spec: &ModelSpec) -> Result<Model, StudyError> {

@@ -36,6 +36,20 @@ pub enum RotorAnalysis {
     Unbalance(UnbalanceSpec),
     /// `stability_map`.
     StabilityMap(StabilityMapSpec),
+    /// `bearing_equilibrium`.
+    BearingEquilibrium(EquilibriumSpec),
+}
+
+/// Keys of `bearing_equilibrium`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EquilibriumSpec {
+    /// [from, to] spin speed [rad/s], both > 0; from > to sweeps down (a coast-down).
+    #[serde(deserialize_with = "super::fixed::exact")]
+    pub speed: [f64; 2],
+    /// Speeds sampled, evenly spaced (default 31).
+    #[serde(default = "thirty_one")]
+    pub points: usize,
 }
 
 fn twenty_one() -> usize {
@@ -70,6 +84,23 @@ impl RotorAnalysis {
             RotorAnalysis::Stability(_) => "stability",
             RotorAnalysis::Unbalance(_) => "unbalance_response",
             RotorAnalysis::StabilityMap(_) => "stability_map",
+            RotorAnalysis::BearingEquilibrium(_) => "bearing_equilibrium",
+        }
+    }
+
+    /// The speeds [rad/s] the analysis evaluates the rotor at (its equilibria on film
+    /// bearings), in order.
+    pub fn speeds(&self) -> Vec<f64> {
+        let grid = |r: [f64; 2], n: usize| crate::explore::bifurcation::grid(r[0], r[1], n);
+        match self {
+            RotorAnalysis::Modal(m) => vec![m.speed],
+            RotorAnalysis::Campbell(s) | RotorAnalysis::CriticalSpeeds(s) => {
+                grid(s.speed, s.points)
+            }
+            RotorAnalysis::Stability(s) => grid(s.speed, s.points),
+            RotorAnalysis::Unbalance(u) => grid(u.speed, u.points),
+            RotorAnalysis::StabilityMap(m) => grid(m.speed, m.points),
+            RotorAnalysis::BearingEquilibrium(e) => grid(e.speed, e.points),
         }
     }
 }
@@ -188,6 +219,32 @@ fn count(
     }
 }
 
+/// On film bearings every speed must be > 0 (a film carries no load at rest).
+fn film_speeds(src: &Source<'_>, i: usize, a: &RotorAnalysis) -> Result<(), StudyError> {
+    let (at, low) = match a {
+        RotorAnalysis::Modal(m) => (path!["analysis", i, "speed"].to_vec(), m.speed),
+        RotorAnalysis::Campbell(SweepSpec { speed, .. })
+        | RotorAnalysis::CriticalSpeeds(SweepSpec { speed, .. })
+        | RotorAnalysis::Stability(StabilitySpec { speed, .. })
+        | RotorAnalysis::Unbalance(UnbalanceSpec { speed, .. })
+        | RotorAnalysis::StabilityMap(StabilityMapSpec { speed, .. })
+        | RotorAnalysis::BearingEquilibrium(EquilibriumSpec { speed, .. }) => {
+            let k = usize::from(speed[1] < speed[0]);
+            (path!["analysis", i, "speed", k].to_vec(), speed[k])
+        }
+    };
+    if low > 0.0 {
+        return Ok(());
+    }
+    Err(src.at(
+        &at,
+        format!(
+            "a fluid film carries no load at rest; expected speeds > 0 [rad/s] on film \
+             bearings, found {low}"
+        ),
+    ))
+}
+
 /// Validates a rotordynamic analysis against the rotor.
 pub fn validate(
     src: &Source<'_>,
@@ -204,6 +261,13 @@ pub fn validate(
         ));
     }
     let max_modes = rotor.nodes() * rotor.dofs_per_node();
+    let films = model
+        .dynamic
+        .as_ref()
+        .is_some_and(crate::modal::equilibrium::has_films);
+    if films {
+        film_speeds(src, i, a)?;
+    }
     match a {
         RotorAnalysis::Modal(m) => {
             finite(src, m.speed, &path!["analysis", i, "speed"])?;
@@ -300,7 +364,40 @@ pub fn validate(
             }
             Ok(())
         }
+        RotorAnalysis::BearingEquilibrium(e) => {
+            if !films {
+                return Err(src.at(
+                    &path!["analysis", i, "kind"],
+                    "the rotor has no fluid-film element; expected a `short_journal` or \
+                     `squeeze_film_damper` in `[model] nonlinear`",
+                ));
+            }
+            // Either way: a coast-down follows the equilibrium down to where it is lost.
+            for (k, &v) in e.speed.iter().enumerate() {
+                finite(src, v, &path!["analysis", i, "speed", k])?;
+                if !(v > 0.0 && v <= MAX_SPEED) {
+                    return Err(src.at(
+                        &path!["analysis", i, "speed", k],
+                        format!("expected a speed in (0, {MAX_SPEED:e}] rad/s, found {v}"),
+                    ));
+                }
+            }
+            if e.speed[0] == e.speed[1] && e.points > 1 {
+                return Err(src.at(
+                    &path!["analysis", i, "speed"],
+                    "expected two different speeds [from, to] for more than one point",
+                ));
+            }
+            count(src, i, "points", e.points, 1, 100_000)
+        }
         RotorAnalysis::StabilityMap(m) => {
+            if films {
+                return Err(src.at(
+                    &path!["analysis", i, "kind"],
+                    "a stability map analyses the rotating frame of an asymmetric shaft, \
+                     without film bearings",
+                ));
+            }
             if let Err(e) = &model.rotating {
                 return Err(src.at(&path!["analysis", i, "kind"], e.clone()));
             }

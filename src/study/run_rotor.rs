@@ -6,18 +6,15 @@ use super::output::{OutputError, Staged};
 use super::rotor::RotorModel;
 use super::rotor_analyses::RotorAnalysis;
 use super::run::SummaryEvent;
+use crate::modal::equilibrium::{has_films, linearised_bearings};
 use crate::modal::hysteretic_rotor::{lossy_campbell, lossy_modal, lossy_stability};
 use crate::modal::{
-    campbell, critical_speed_analysis, modal, stability, unbalance_response_streamed,
-    CampbellOptions, CampbellPoint, CampbellResult, CriticalSpeedsResult, ModalOptions,
-    ModalResult, Unbalance, UnbalancePoint, UnbalanceResult,
+    campbell, critical_speed_analysis, equilibria, modal, stability, unbalance_response_streamed,
+    CampbellOptions, CampbellPoint, CampbellResult, CriticalSpeedsResult, EquilibriumResult,
+    ModalOptions, ModalResult, Unbalance, UnbalancePoint, UnbalanceResult,
 };
 use crate::system::Status;
 use std::io::Write;
-
-fn linspace(r: [f64; 2], n: usize) -> Vec<f64> {
-    crate::explore::bifurcation::grid(r[0], r[1], n)
-}
 
 const MODE_HEADER: &str =
     "speed,mode,natural_frequency,damped_frequency,damping_ratio,log_dec,whirl\n";
@@ -107,19 +104,46 @@ fn critical_events(c: &CampbellResult) -> Vec<SummaryEvent> {
 
 /// Runs a rotordynamic analysis into the stage `out`: NAME.json, NAME.csv, NAME.svg,
 /// NAME.png. Returns the status and the summary events.
+///
+/// On fluid-film bearings the rotor's static equilibrium is solved first at the analysis's
+/// speeds and the films enter as linear bearings with the coefficients there (tables over
+/// those speeds); where the equilibrium is lost the analysis runs on the speeds before and
+/// ends with the equilibrium's status.
 pub fn run(
     model: &RotorModel,
     a: &RotorAnalysis,
     out: &mut Staged,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let mut rotor = model.rotor.clone();
+    let mut speeds = a.speeds();
+    let mut film_status = None;
+    if let Some(d) = model.dynamic.as_ref().filter(|d| has_films(*d)) {
+        let eq = equilibria(d, &speeds);
+        if let RotorAnalysis::BearingEquilibrium(_) = a {
+            return bearing_equilibrium(&eq, out);
+        }
+        speeds.truncate(eq.points.len());
+        if !eq.points.is_empty() {
+            rotor = rotor.with_bearings(linearised_bearings(d, &model.rotor, &eq));
+        }
+        film_status = (!eq.status.is_success()).then_some(eq.status);
+    }
+    // The equilibrium's failure, unless the analysis failed first.
+    let settle = |own: &mut Status| {
+        if let (true, Some(s)) = (own.is_success(), &film_status) {
+            *own = s.clone();
+        }
+    };
     match a {
+        RotorAnalysis::BearingEquilibrium(_) => unreachable!("validated: the rotor has films"),
         RotorAnalysis::Modal(m) => {
             let options = ModalOptions { modes: m.modes };
-            let r = match &model.loss_factors {
-                Some(loss) => lossy_modal(&rotor, loss, m.speed, &options),
-                None => modal(&mut rotor, m.speed, &options),
+            let mut r = match (&model.loss_factors, speeds.is_empty()) {
+                (_, true) => ModalResult::new(m.speed, Status::Success, Vec::new()),
+                (Some(loss), _) => lossy_modal(&rotor, loss, m.speed, &options),
+                (None, _) => modal(&mut rotor, m.speed, &options),
             };
+            settle(&mut r.status);
             out.write("csv", modal_csv(&r).as_bytes())?;
             out.json(&r)?;
             out.render(|p| crate::plot::modal(&r, p))?;
@@ -130,11 +154,11 @@ pub fn run(
                 modes: s.modes,
                 orders: s.orders.clone(),
             };
-            let speeds = linspace(s.speed, s.points);
-            let r = match &model.loss_factors {
+            let mut r = match &model.loss_factors {
                 Some(loss) => lossy_campbell(&rotor, loss, &speeds, &opts),
                 None => campbell(&mut rotor, &speeds, &opts),
             };
+            settle(&mut r.status);
             out.write("csv", campbell_csv(&r.points).as_bytes())?;
             out.json(&r)?;
             out.render(|p| crate::plot::campbell(&r, p))?;
@@ -145,18 +169,19 @@ pub fn run(
                 modes: s.modes,
                 orders: s.orders.clone(),
             };
-            let r = critical_speed_analysis(&mut rotor, &linspace(s.speed, s.points), &opts);
+            let mut r = critical_speed_analysis(&mut rotor, &speeds, &opts);
+            settle(&mut r.status);
             out.write("csv", critical_csv(&r).as_bytes())?;
             out.json(&r)?;
             out.render(|p| crate::plot::campbell(&r.campbell, p))?;
             Ok((r.status.clone(), critical_events(&r.campbell)))
         }
         RotorAnalysis::Stability(s) => {
-            let speeds = linspace(s.speed, s.points);
-            let r = match &model.loss_factors {
+            let mut r = match &model.loss_factors {
                 Some(loss) => lossy_stability(&rotor, loss, &speeds, s.modes),
                 None => stability(&mut rotor, &speeds, s.modes),
             };
+            settle(&mut r.status);
             out.write("csv", campbell_csv(&r.points).as_bytes())?;
             out.json(&r)?;
             out.render(|p| crate::plot::stability(&r, p))?;
@@ -192,18 +217,19 @@ pub fn run(
             let csv_path = out.path("csv");
             let mut csv = std::io::BufWriter::new(out.create("csv")?);
             let mut error = csv.write_all(unbalance_header(&nodes).as_bytes()).err();
-            let speeds = linspace(u.speed, u.points);
-            let r = unbalance_response_streamed(&rotor, &unbalances, &speeds, &nodes, &mut |p| {
-                if error.is_none() {
-                    error = csv
-                        .write_all(unbalance_row(p).as_bytes())
-                        .and_then(|()| csv.flush())
-                        .err();
-                }
-            });
+            let mut r =
+                unbalance_response_streamed(&rotor, &unbalances, &speeds, &nodes, &mut |p| {
+                    if error.is_none() {
+                        error = csv
+                            .write_all(unbalance_row(p).as_bytes())
+                            .and_then(|()| csv.flush())
+                            .err();
+                    }
+                });
             if let Some(e) = error.or_else(|| csv.into_inner().err().map(|e| e.into_error())) {
                 return Err(super::output::io_err(&csv_path)(e));
             }
+            settle(&mut r.status);
             out.json(&r)?;
             out.render(|p| crate::plot::unbalance(&r, p))?;
             Ok((r.status.clone(), Vec::new()))
@@ -212,8 +238,12 @@ pub fn run(
             let rot = model.rotating.as_ref().expect("validated");
             let r = crate::modal::stability_map(
                 rot,
-                &linspace(m.speed, m.points),
-                &linspace(m.axial_force, m.axial_points),
+                &speeds,
+                &crate::explore::bifurcation::grid(
+                    m.axial_force[0],
+                    m.axial_force[1],
+                    m.axial_points,
+                ),
             );
             let mut csv = String::from("speed,axial_force,growth,stable\n");
             for p in &r.points {
@@ -228,6 +258,44 @@ pub fn run(
             Ok((r.status.clone(), Vec::new()))
         }
     }
+}
+
+const EQUILIBRIUM_HEADER: &str = "speed,element,eccentricity_ratio,attitude_angle,sommerfeld,\
+kxx,kxy,kyx,kyy,cxx,cxy,cyx,cyy,journal_x,journal_y,load_x,load_y\n";
+
+/// Writes a bearing-equilibrium sweep: a CSV row per film and speed (`sommerfeld` empty for
+/// a film carrying no load or a damper), the JSON and the plot.
+fn bearing_equilibrium(
+    r: &EquilibriumResult,
+    out: &mut Staged,
+) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
+    let mut s = String::from(EQUILIBRIUM_HEADER);
+    for p in &r.points {
+        for f in &p.films {
+            s.push_str(&format!(
+                "{:.12e},{},{:.12e},{:.12e},{}",
+                p.speed,
+                f.element,
+                f.eccentricity_ratio,
+                f.attitude_angle,
+                f.sommerfeld.map_or(String::new(), |v| format!("{v:.12e}"))
+            ));
+            for v in f
+                .stiffness
+                .iter()
+                .chain(&f.damping)
+                .chain(&f.journal)
+                .chain(&f.load)
+            {
+                s.push_str(&format!(",{v:.12e}"));
+            }
+            s.push('\n');
+        }
+    }
+    out.write("csv", s.as_bytes())?;
+    out.json(r)?;
+    out.render(|p| crate::plot::bearing_equilibrium(r, p))?;
+    Ok((r.status.clone(), Vec::new()))
 }
 
 /// Re-renders a saved rotordynamic result of `kind` into `out`; `None` when the kind is not
@@ -248,6 +316,8 @@ pub(super) fn replot(
         }
         "critical_speeds" => parse::<CriticalSpeedsResult>(value)
             .map(|r| out.render(|p| crate::plot::campbell(&r.campbell, p))),
+        "bearing_equilibrium" => parse::<EquilibriumResult>(value)
+            .map(|r| out.render(|p| crate::plot::bearing_equilibrium(&r, p))),
         "stability_map" => parse::<crate::modal::StabilityMapResult>(value)
             .map(|r| out.render(|p| crate::plot::stability_map(&r, p))),
         "unbalance_response" => {

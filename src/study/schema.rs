@@ -506,7 +506,7 @@ const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `bifurcation_
 `time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `waterfall`, `lyapunov`, \
 `shooting`, \
 `period_doubling_cascade`, `modal`, `campbell`, `critical_speeds`, `stability`, \
-`unbalance_response`, `stability_map`";
+`unbalance_response`, `stability_map`, `bearing_equilibrium`";
 
 /// The rotordynamic kinds (sharing only `name`), or `None` for other kinds.
 fn parse_rotor_analysis(
@@ -522,6 +522,7 @@ fn parse_rotor_analysis(
         "stability",
         "unbalance_response",
         "stability_map",
+        "bearing_equilibrium",
     ];
     if !rotor.contains(&t.kind.as_str()) {
         return Ok(None);
@@ -535,6 +536,7 @@ fn parse_rotor_analysis(
         "critical_speeds" => R::CriticalSpeeds(deserialize(src, rest, path)?),
         "stability" => R::Stability(deserialize(src, rest, path)?),
         "stability_map" => R::StabilityMap(deserialize(src, rest, path)?),
+        "bearing_equilibrium" => R::BearingEquilibrium(deserialize(src, rest, path)?),
         _ => R::Unbalance(deserialize(src, rest, path)?),
     };
     Ok(Some(AnalysisSpec {

@@ -9,6 +9,8 @@ mod polynomial;
 mod polynomial_spring;
 mod quadratic_damper;
 mod rub;
+mod short_journal;
+mod squeeze_film_damper;
 mod unilateral_spring;
 
 use super::composed::DofMap;
@@ -45,6 +47,8 @@ const KINDS: &[Entry] = &[
     entry::<ball_bearing::BallBearing>(),
     entry::<polynomial::Polynomial>(),
     entry::<isotropic_cubic::IsotropicCubic>(),
+    entry::<short_journal::ShortJournal>(),
+    entry::<squeeze_film_damper::SqueezeFilmDamper>(),
 ];
 
 /// A nonlinear element of a study file: where it acts and its kind's keys.
@@ -163,6 +167,37 @@ impl Placement<'_, '_> {
         }
         self.map
             .pair(self.src, a.node, a.dofs.as_deref(), &self.table())
+    }
+
+    /// The x–y pair of a film's housing node `housing` (key `housing`; `None`: grounded),
+    /// not the journal's.
+    pub fn housing(
+        &self,
+        housing: Option<usize>,
+        journal: (usize, usize),
+    ) -> Result<Option<(usize, usize)>, StudyError> {
+        let Some(n) = housing else { return Ok(None) };
+        let Some(rotor) = self.map.of_rotor() else {
+            return Err(self.error("housing", "a matrix model has no nodes; expected a rotor"));
+        };
+        if n >= rotor.nodes() {
+            return Err(self.error(
+                "housing",
+                format!(
+                    "node {n} does not exist; expected 0..={}",
+                    rotor.nodes() - 1
+                ),
+            ));
+        }
+        use crate::fe::rotor::Dof;
+        let pair = (rotor.dof(n, Dof::X), rotor.dof(n, Dof::Y));
+        if pair == journal {
+            return Err(self.error(
+                "housing",
+                "expected a housing node other than the journal's `node`",
+            ));
+        }
+        Ok(Some(pair))
     }
 
     /// An element over any DOFs: `dofs = [i, j, …]`, each once.

@@ -1,0 +1,508 @@
+//! Short journal bearings: static equilibrium and linearised coefficients against ROSS and
+//! the closed-form short-bearing results.
+
+use faer::Mat;
+use whirl::elements::{Cavitation, FilmBearing, ShortFilm};
+use whirl::modal::equilibria;
+use whirl::models::{Load, Loads, MechanicalModel};
+use whirl::system::LocalNonlinearity;
+
+/// A journal of mass 1 kg under a static load of 500 N along −y, on one short bearing:
+/// D = 0.1 m, L = 0.03 m, c = 0.1 mm, μ = 0.01 Pa·s (the bearing of
+/// `tests/data/ross_short_bearing.md`).
+fn journal_on_bearing() -> MechanicalModel {
+    let film = ShortFilm {
+        radius: 0.05,
+        length: 0.03,
+        clearance: 1e-4,
+        viscosity: 0.01,
+        cavitation: Cavitation::HalfSommerfeld,
+    };
+    let bearing = FilmBearing::journal((0, 1), film);
+    let elements: Vec<Box<dyn LocalNonlinearity>> = vec![Box::new(bearing)];
+    MechanicalModel::new(
+        Mat::identity(2, 2),
+        Mat::zeros(2, 2),
+        Mat::zeros(2, 2),
+        elements,
+        vec![0.0; 2],
+    )
+    .with_loads(
+        Loads {
+            list: vec![Load::Static(vec![0.0, -500.0])],
+        },
+        0.0,
+    )
+}
+
+/// ROSS 2.3.0's `CylindricalBearing` at six speeds (the CSV block of
+/// `tests/data/ross_short_bearing.md`, made once with ROSS from PyPI; see the file for how):
+/// speed, ε, attitude (ROSS's, see below), S, then kxx … cyy.
+fn ross_rows() -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/ross_short_bearing.md"
+    ))
+    .expect("reference file");
+    let block = text
+        .split("```csv\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("csv block");
+    block
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect()
+}
+
+/// Equilibrium eccentricity, Sommerfeld number and the eight coefficients against ROSS's
+/// closed-form short bearing (Friswell et al. 2010 §5.5: ε from the quartic in the modified
+/// Sommerfeld number, then k_ij = (W/c) a_ij(ε), c_ij = (W/(cΩ)) b_ij(ε)). whirl solves the
+/// equilibrium by Newton on its own film integrals and differentiates them exactly, so the
+/// two agree to the rounding of ROSS's quartic root and of the Newton stop (1e-12 c): ε to
+/// 1e-9, coefficients to 1e-8 of the largest of their matrix. The attitude angle is checked
+/// against the textbook tan ψ = π √(1 − ε²)/(4ε) (Hamrock et al. 2004, eq. 12.50):
+/// ROSS 2.3.0's own column evaluates arctan(π √(1 − ε²)/4 · ε) (operator precedence), which
+/// the reference file documents.
+#[test]
+fn equilibrium_and_coefficients_match_ross() {
+    let rows = ross_rows();
+    assert_eq!(rows.len(), 6);
+    let speeds: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let result = equilibria(&journal_on_bearing(), &speeds);
+    assert!(result.status.is_success(), "{:?}", result.status);
+    for (row, p) in rows.iter().zip(&result.points) {
+        let f = &p.films[0];
+        let eps = row[1];
+        assert!(
+            (f.eccentricity_ratio - eps).abs() < 1e-9,
+            "Ω = {}: ε {} vs ROSS {eps}",
+            row[0],
+            f.eccentricity_ratio
+        );
+        let textbook = (std::f64::consts::PI * (1.0 - eps * eps).sqrt() / (4.0 * eps)).atan();
+        assert!(
+            (f.attitude_angle - textbook).abs() < 1e-9,
+            "Ω = {}: attitude {} vs {textbook}",
+            row[0],
+            f.attitude_angle
+        );
+        let s = f.sommerfeld.expect("a loaded journal bearing");
+        assert!((s - row[3]).abs() < 1e-12 * row[3], "S {s} vs {}", row[3]);
+        // The load line: the film carries (0, −500) N.
+        assert!((f.load[1] + 500.0).abs() < 1e-6 && f.load[0].abs() < 1e-6);
+        let kmax = row[4..8].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let cmax = row[8..12].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..4 {
+            assert!(
+                (f.stiffness[i] - row[4 + i]).abs() < 1e-8 * kmax,
+                "Ω = {}: k[{i}] {} vs ROSS {}",
+                row[0],
+                f.stiffness[i],
+                row[4 + i]
+            );
+            assert!(
+                (f.damping[i] - row[8 + i]).abs() < 1e-8 * cmax,
+                "Ω = {}: c[{i}] {} vs ROSS {}",
+                row[0],
+                f.damping[i],
+                row[8 + i]
+            );
+        }
+    }
+}
+
+/// A load beyond what the film carries at the lowest speed ends the sweep with
+/// `no_equilibrium` or `bearing_contact` at that speed, never a panic or NaN; the speeds
+/// reached before are kept.
+#[test]
+fn overload_is_a_status() {
+    let model = journal_on_bearing();
+    // At ε = 0.999 (the film's limit) the modified Sommerfeld number (1 − ε²)²/(ε √(π²(1 − ε²)
+    // + 16ε²)) is 1.0e-6, i.e. 500 N is carried only above Ω ≈ 1.5e-3 rad/s.
+    let r = equilibria(&model, &[100.0, 1.0, 1e-4]);
+    assert_eq!(r.points.len(), 2, "{:?}", r.status);
+    assert!(
+        matches!(r.status.label(), "no_equilibrium" | "bearing_contact"),
+        "{:?}",
+        r.status
+    );
+    let at = match r.status {
+        whirl::system::Status::NoEquilibrium { at }
+        | whirl::system::Status::BearingContact { at } => at,
+        _ => unreachable!(),
+    };
+    assert!((1e-4..1.0).contains(&at), "lost at {at}");
+    for p in &r.points {
+        assert!(p.films[0].stiffness.iter().all(|k| k.is_finite()));
+    }
+}
+
+/// Friswell et al. (2010) §5.5 short-bearing coefficients in closed form (as ROSS uses them,
+/// `tests/data/ross_short_bearing.md`): the dimensionless K̄ = K c/W and C̄ = C Ω c/W at
+/// eccentricity ratio ε, [xx, xy, yx, yy] each, the load along −y.
+fn friswell(e: f64) -> ([f64; 4], [f64; 4]) {
+    use std::f64::consts::PI;
+    let p2 = PI * PI;
+    let (e2, s) = (e * e, (1.0 - e * e).sqrt());
+    let h0 = 1.0 / (p2 * (1.0 - e2) + 16.0 * e2).powf(1.5);
+    let k = [
+        4.0 * h0 * (p2 * (2.0 - e2) + 16.0 * e2),
+        h0 * PI * (p2 * (1.0 - e2).powi(2) - 16.0 * e2 * e2) / (e * s),
+        -h0 * PI * (p2 * (1.0 - e2) * (1.0 + 2.0 * e2) + 32.0 * e2 * (1.0 + e2)) / (e * s),
+        4.0 * h0 * (p2 * (1.0 + 2.0 * e2) + 32.0 * e2 * (1.0 + e2) / (1.0 - e2)),
+    ];
+    let cxy = -8.0 * h0 * (p2 * (1.0 + 2.0 * e2) - 16.0 * e2);
+    let c = [
+        2.0 * PI * h0 * s * (p2 * (1.0 + 2.0 * e2) - 16.0 * e2) / e,
+        cxy,
+        cxy,
+        2.0 * PI * h0 * (p2 * (1.0 - e2).powi(2) + 48.0 * e2) / (e * s),
+    ];
+    (k, c)
+}
+
+/// Lund's threshold of a rigid rotor on two identical bearings (Lund 1966; Childs 1993,
+/// §3.7): from dimensionless K̄, C̄, the equivalent stiffness κ and whirl ratio γ = ν/Ω at
+/// the onset, and the critical mass parameter M̄_c = m c Ω²/W = κ/γ² (γ² ≤ 0: stable at any
+/// mass).
+fn lund(k: [f64; 4], c: [f64; 4]) -> (f64, f64) {
+    let kappa = (k[0] * c[3] + k[3] * c[0] - k[1] * c[2] - k[2] * c[1]) / (c[0] + c[3]);
+    let g2 = ((k[0] - kappa) * (k[3] - kappa) - k[1] * k[2]) / (c[0] * c[3] - c[1] * c[2]);
+    (kappa, g2)
+}
+
+/// The linear stability of a rigid rotor on short bearings. (1) The published limits of the
+/// short bearing (Lund 1966; Childs 1993 §3.7): the whirl ratio at onset → 1/2 as ε → 0,
+/// and no threshold (stable at any mass) above ε ≈ 0.756 — from whirl's own equilibrium
+/// coefficients, ε scanned by speed: γ within 1e-3 of 1/2 at ε < 0.02 (γ − 1/2 = O(ε²)) and
+/// the sign change of γ² at 0.7560 ± 1e-3 (the closed form puts it at 0.75603).
+/// (2) A 50.97 kg journal (W = m g = 500 N): the speed where the eigenvalues of whirl's
+/// linearised 2-DOF model cross the axis, found by bisection, against Lund's critical mass
+/// from Friswell's closed-form coefficients at whirl's equilibrium ε: m c Ω² / W = M̄_c to
+/// 1e-6 and the crossing eigenvalue's frequency ν/Ω = γ to 1e-6 (bisection to 1e-10 Ω).
+#[test]
+fn rigid_rotor_threshold_matches_lund() {
+    let model = journal_on_bearing();
+    let w = 500.0;
+    let c = 1e-4;
+    let dimensionless = |p: &whirl::modal::EquilibriumPoint| {
+        let f = &p.films[0];
+        let k = f.stiffness.map(|v| v * c / w);
+        let d = f.damping.map(|v| v * p.speed * c / w);
+        (f.eccentricity_ratio, k, d)
+    };
+    // (1) the limits, over a speed scan.
+    let speeds: Vec<f64> = (0..400).map(|i| 5.0 * 1.03f64.powi(i)).collect();
+    let r = equilibria(&model, &speeds);
+    assert!(r.status.is_success(), "{:?}", r.status);
+    let mut small = None;
+    let mut sign_change = None;
+    let mut last: Option<(f64, f64)> = None;
+    for p in &r.points {
+        let (eps, k, d) = dimensionless(p);
+        let (_, g2) = lund(k, d);
+        if eps < 0.02 && small.is_none() {
+            small = Some((eps, g2.sqrt()));
+        }
+        if let Some((e0, g0)) = last {
+            if (g0 > 0.0) != (g2 > 0.0) {
+                sign_change = Some(e0 + (eps - e0) * g0 / (g0 - g2));
+            }
+        }
+        last = Some((eps, g2));
+    }
+    let (eps, gamma) = small.expect("a nearly centred journal in the scan");
+    assert!((gamma - 0.5).abs() < 1e-3, "ε = {eps}: γ = {gamma}");
+    let onset = sign_change.expect("the threshold's end in the scan");
+    assert!(
+        (onset - 0.7560).abs() < 1e-3,
+        "no threshold above ε = {onset}"
+    );
+
+    // (2) the eigenvalue crossing of a 500 N journal against Lund's formula.
+    let m = w / 9.81;
+    let growth = |speed: f64| -> (f64, f64, f64) {
+        let r = equilibria(&model, &[speed]);
+        let f = &r.points[0].films[0];
+        let a = Mat::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 2) | (1, 3) => 1.0,
+            (2 | 3, 0 | 1) => -f.stiffness[(i - 2) * 2 + j] / m,
+            (2 | 3, 2 | 3) => -f.damping[(i - 2) * 2 + j - 2] / m,
+            _ => 0.0,
+        });
+        let ev = whirl::linalg::eigenvalues(a.as_ref()).expect("eigenvalues");
+        let top = ev
+            .iter()
+            .max_by(|a, b| a.re.total_cmp(&b.re))
+            .copied()
+            .expect("four");
+        (top.re, top.im.abs(), f.eccentricity_ratio)
+    };
+    let (mut lo, mut hi) = (50.0, 5000.0);
+    assert!(growth(lo).0 < 0.0 && growth(hi).0 > 0.0);
+    while hi - lo > 1e-10 * hi {
+        let mid = 0.5 * (lo + hi);
+        if growth(mid).0 < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (_, nu, eps) = growth(hi);
+    let (k, d) = friswell(eps);
+    let (kappa, g2) = lund(k, d);
+    let critical = kappa / g2;
+    let mass_parameter = m * c * hi * hi / w;
+    println!(
+        "threshold {hi} rad/s at ε = {eps}: M̄ = {mass_parameter}, Lund {critical}; ν/Ω = {}",
+        nu / hi
+    );
+    assert!(
+        (mass_parameter - critical).abs() < 1e-6 * critical,
+        "M̄ {mass_parameter} vs Lund {critical}"
+    );
+    assert!(
+        (nu / hi - g2.sqrt()).abs() < 1e-6,
+        "whirl ratio {} vs {}",
+        nu / hi,
+        g2.sqrt()
+    );
+}
+
+mod support;
+
+/// A Jeffcott rotor on two short bearings (the study's model) with `analyses` appended, and
+/// the bearing table's extra keys `extra` on the first bearing.
+fn rotor_study(extra: &str, analyses: &str) -> String {
+    format!(
+        r#"name = "films"
+[model]
+kind = "rotor"
+material = {{ density = 7850.0, youngs_modulus = 2.1e11, shear_modulus = 8.1e10 }}
+shaft = [ {{ length = 0.6, outer_diameter = 0.04, elements = 6 }} ]
+disks = [ {{ node = 3, mass = 10.0, polar_inertia = 0.05, diametral_inertia = 0.025 }} ]
+nonlinear = [
+  {{ kind = "short_journal", node = 0, length = 0.02, diameter = 0.04, clearance = 4.0e-5, viscosity = 0.01{extra} }},
+  {{ kind = "short_journal", node = 6, length = 0.02, diameter = 0.04, clearance = 4.0e-5, viscosity = 0.01 }},
+]
+loads = [ {{ kind = "gravity", acceleration = [0.0, -9.81] }} ]
+{analyses}"#
+    )
+}
+
+const EQUILIBRIUM: &str = r#"
+[[analysis]]
+name = "eq"
+kind = "bearing_equilibrium"
+speed = [20.0, 2000.0]
+points = 5
+"#;
+
+/// Bad film input is refused at its key (exit 2, nothing written): non-positive geometry
+/// and viscosity, a clearance beyond the radius, a housing on the journal's node or on no
+/// node, an unknown cavitation model, speeds from rest, an equilibrium without films.
+#[test]
+fn bad_film_input_is_rejected_at_its_key() {
+    let modal0 = "\n[[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n";
+    let campbell0 = "\n[[analysis]]\nname = \"c\"\nkind = \"campbell\"\nspeed = [0.0, 100.0]\n";
+    let cases = vec![
+        (
+            rotor_study(", clearance = -1e-5", EQUILIBRIUM).replacen("clearance = 4.0e-5, ", "", 1),
+            "8:101".to_string(),
+            "expected a radial clearance [m] > 0",
+        ),
+        (
+            rotor_study("", EQUILIBRIUM).replacen("viscosity = 0.01", "viscosity = 0.0", 1),
+            "8".to_string(),
+            "expected a dynamic viscosity [Pa·s] > 0",
+        ),
+        (
+            rotor_study("", EQUILIBRIUM).replacen("clearance = 4.0e-5", "clearance = 0.03", 1),
+            "8".to_string(),
+            "below the journal radius",
+        ),
+        (
+            rotor_study(", housing = 0", EQUILIBRIUM),
+            "8".to_string(),
+            "other than the journal's `node`",
+        ),
+        (
+            rotor_study(", housing = 9", EQUILIBRIUM),
+            "8".to_string(),
+            "node 9 does not exist",
+        ),
+        (
+            rotor_study("", EQUILIBRIUM).replacen("node = 0, length", "node = 7, length", 1),
+            "8".to_string(),
+            "node 7 does not exist",
+        ),
+        (
+            rotor_study(", cavitation = \"reynolds\"", EQUILIBRIUM),
+            "8".to_string(),
+            "half_sommerfeld",
+        ),
+        (
+            rotor_study("", modal0),
+            "16".to_string(),
+            "a fluid film carries no load at rest",
+        ),
+        (
+            rotor_study("", campbell0),
+            "16".to_string(),
+            "a fluid film carries no load at rest",
+        ),
+        (
+            rotor_study("", EQUILIBRIUM)
+                .replace("short_journal", "rub")
+                .replace(
+                    "length = 0.02, diameter = 0.04, clearance = 4.0e-5, viscosity = 0.01",
+                    "clearance = 1e-4, stiffness = 1e6",
+                ),
+            "15".to_string(),
+            "the rotor has no fluid-film element",
+        ),
+    ];
+    support::assert_rejected(&cases);
+}
+
+/// A rotor too heavy for its films at the low speeds: a coast-down equilibrium sweep ends
+/// with `no_equilibrium` or `bearing_contact` (exit 1) at a speed inside the sweep and keeps
+/// the speeds reached before; a Campbell diagram from a speed the films cannot carry the
+/// rotor at ends with the same status, its files written.
+#[test]
+fn equilibrium_lost_is_a_status_with_the_speeds_before() {
+    let heavy = rotor_study(
+        "",
+        r#"
+[[analysis]]
+name = "eq"
+kind = "bearing_equilibrium"
+speed = [2000.0, 0.01]
+points = 6
+
+[[analysis]]
+name = "campbell"
+kind = "campbell"
+speed = [0.01, 100.0]
+points = 4
+"#,
+    )
+    .replace("mass = 10.0", "mass = 5000.0");
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("heavy.toml");
+    std::fs::write(&file, &heavy).unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out);
+    assert_eq!(code, Some(1), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for a in summary["analyses"].as_array().unwrap() {
+        let status = a["status"].as_str().unwrap();
+        assert!(
+            matches!(status, "no_equilibrium" | "bearing_contact"),
+            "{a}"
+        );
+        for f in a["files"].as_array().unwrap() {
+            assert!(out.join(f.as_str().unwrap()).exists(), "{f}");
+        }
+    }
+    let eq: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eq.json")).unwrap()).unwrap();
+    let kept = eq["points"].as_array().unwrap().len();
+    assert!((1..6).contains(&kept), "{kept} speeds kept");
+    let at = eq["status"]["at"].as_f64().unwrap();
+    let last = eq["points"][kept - 1]["speed"].as_f64().unwrap();
+    assert!(at <= last && at > 0.01, "lost at {at}, last kept {last}");
+    support::assert_replots(&out.join("eq.json"));
+}
+
+/// The two routes to a film-supported rotor's small unbalance response agree: harmonic
+/// balance on the nonlinear film forces (condensed on the journals, H = 3, Newton at each
+/// speed from the static equilibrium) against the linear unbalance response of the rotor
+/// with the films' linearised coefficients at its equilibrium (one complex solve). They
+/// differ only by the films' nonlinearity over the orbit, whose first-harmonic effect is
+/// relative O(a²) in the orbit a (quadratic terms return to the first harmonic at third
+/// order): measured 9.5e-6 at orbits of ~1e-2 c and 9.5e-8 at 10× less unbalance (the
+/// O(a²) slope exactly); asserted < 1e-6 at the smaller and falling ≥ 30× (room for the next
+/// order). (This test found `MechanicalModel::with_loads` leaving a rotor's C(Ω), K(Ω) at
+/// the old speed: a 0.3 % difference without the gyroscopic terms.)
+#[test]
+fn harmonic_balance_on_films_tends_to_the_linearised_response() {
+    use whirl::harmonic::{HarmonicBalance, HarmonicOptions};
+    use whirl::modal::equilibrium::linearised_bearings;
+    use whirl::modal::{unbalance_response_streamed, Unbalance};
+    use whirl::system::{ParamId, Stats};
+    let text = rotor_study("", EQUILIBRIUM);
+    let study = whirl::study::resolve("films.toml", &text).expect("valid study");
+    let whirl::study::dynamics::Model::Rotor(rm) = &study.model else {
+        panic!("a rotor")
+    };
+    let base = rm.dynamic.clone().expect("films build the composed model");
+    let (node, x) = (3, rm.rotor.dof(3, whirl::fe::Dof::X));
+    let n = whirl::system::SecondOrderSystem::ndof(&base);
+    let mut errors = Vec::new();
+    for magnitude in [1e-6, 1e-7] {
+        let mut worst = 0.0f64;
+        for speed in [300.0, 600.0, 900.0] {
+            // Linear: equilibrium, coefficients, unbalance response.
+            let eq = equilibria(&base, &[speed]);
+            let rotor = rm
+                .rotor
+                .clone()
+                .with_bearings(linearised_bearings(&base, &rm.rotor, &eq));
+            let unbalance = [Unbalance {
+                node,
+                magnitude,
+                phase: 0.0,
+            }];
+            let lin =
+                unbalance_response_streamed(&rotor, &unbalance, &[speed], &[node], &mut |_| {});
+            let r = &lin.points[0].responses[0];
+            // Nonlinear: the same unbalance as a load of the composed model.
+            let mut loads = base.loads().clone();
+            loads.list.push(Load::Unbalance {
+                x,
+                y: x + 1,
+                magnitude,
+                phase: 0.0,
+            });
+            let model = base.clone().with_loads(loads, speed);
+            let opts = HarmonicOptions {
+                harmonics: 3,
+                samples: 64,
+                subharmonic: 1,
+                condense: Some(true),
+            };
+            let mut hb = HarmonicBalance::new(model, &opts, ParamId("speed".into()), speed)
+                .with_order(1.0)
+                .condensed();
+            let mut u = hb.linear_guess(speed);
+            let report = whirl::continuation::newton::solve(
+                &mut hb,
+                &mut u,
+                speed,
+                &whirl::continuation::newton::NewtonOptions {
+                    tolerance: 1e-13,
+                    max_iterations: 30,
+                    scale: 1e-5,
+                },
+                &mut Stats::default(),
+            );
+            assert!(report.converged, "Ω = {speed}: {report:?}");
+            let full = hb.expand(&u, speed);
+            let (c1, s1) = (full[n + x], full[2 * n + x]);
+            let (cy, sy) = (full[n + x + 1], full[2 * n + x + 1]);
+            let hb_x = c1.hypot(s1);
+            let hb_y = cy.hypot(sy);
+            let ex = (hb_x - r.x_amplitude).abs() / r.x_amplitude;
+            let ey = (hb_y - r.y_amplitude).abs() / r.y_amplitude;
+            worst = worst.max(ex).max(ey);
+        }
+        errors.push(worst);
+    }
+    println!("relative differences {errors:?}");
+    assert!(errors[1] < 1e-6, "{errors:?}");
+    assert!(errors[0] / errors[1] > 30.0, "not O(a²): {errors:?}");
+}
