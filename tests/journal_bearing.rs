@@ -7,10 +7,10 @@ use whirl::modal::equilibria;
 use whirl::models::{Load, Loads, MechanicalModel};
 use whirl::system::LocalNonlinearity;
 
-/// A journal of mass 1 kg under a static load of 500 N along −y, on one short bearing:
+/// A journal of mass `mass` [kg] under a static load of 500 N along −y, on one short bearing:
 /// D = 0.1 m, L = 0.03 m, c = 0.1 mm, μ = 0.01 Pa·s (the bearing of
 /// `tests/data/ross_short_bearing.md`).
-fn journal_on_bearing() -> MechanicalModel {
+fn journal_on_bearing(mass: f64) -> MechanicalModel {
     let film = ShortFilm {
         radius: 0.05,
         length: 0.03,
@@ -21,7 +21,7 @@ fn journal_on_bearing() -> MechanicalModel {
     let bearing = FilmBearing::journal((0, 1), film);
     let elements: Vec<Box<dyn LocalNonlinearity>> = vec![Box::new(bearing)];
     MechanicalModel::new(
-        Mat::identity(2, 2),
+        Mat::<f64>::identity(2, 2) * faer::Scale(mass),
         Mat::zeros(2, 2),
         Mat::zeros(2, 2),
         elements,
@@ -70,7 +70,7 @@ fn equilibrium_and_coefficients_match_ross() {
     let rows = ross_rows();
     assert_eq!(rows.len(), 6);
     let speeds: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    let result = equilibria(&journal_on_bearing(), &speeds);
+    let result = equilibria(&journal_on_bearing(1.0), &speeds);
     assert!(result.status.is_success(), "{:?}", result.status);
     for (row, p) in rows.iter().zip(&result.points) {
         let f = &p.films[0];
@@ -118,7 +118,7 @@ fn equilibrium_and_coefficients_match_ross() {
 /// reached before are kept.
 #[test]
 fn overload_is_a_status() {
-    let model = journal_on_bearing();
+    let model = journal_on_bearing(1.0);
     // At ε = 0.999 (the film's limit) the modified Sommerfeld number (1 − ε²)²/(ε √(π²(1 − ε²)
     // + 16ε²)) is 1.0e-6, i.e. 500 N is carried only above Ω ≈ 1.5e-3 rad/s.
     let r = equilibria(&model, &[100.0, 1.0, 1e-4]);
@@ -184,7 +184,7 @@ fn lund(k: [f64; 4], c: [f64; 4]) -> (f64, f64) {
 /// 1e-6 and the crossing eigenvalue's frequency ν/Ω = γ to 1e-6 (bisection to 1e-10 Ω).
 #[test]
 fn rigid_rotor_threshold_matches_lund() {
-    let model = journal_on_bearing();
+    let model = journal_on_bearing(1.0);
     let w = 500.0;
     let c = 1e-4;
     let dimensionless = |p: &whirl::modal::EquilibriumPoint| {
@@ -269,6 +269,23 @@ fn rigid_rotor_threshold_matches_lund() {
         nu / hi,
         g2.sqrt()
     );
+
+    // (3) The Hopf point located on the equilibrium branch of the nonlinear model (the
+    // `bearing_equilibrium` analysis's search) is that threshold: to 1e-6 of the speed and
+    // of the whirl ratio, losing stability with rising speed.
+    let heavy = journal_on_bearing(m);
+    let mut branch = equilibria(&heavy, &[300.0, 600.0, 900.0, 1200.0]);
+    let hopf = whirl::modal::oil_whirl::locate_hopf(&heavy, &mut branch).expect("small model");
+    assert_eq!(hopf.len(), 1, "{hopf:?}");
+    let h = &hopf[0];
+    assert!(
+        (h.speed - hi).abs() < 1e-6 * hi,
+        "Hopf at {} vs threshold {hi}",
+        h.speed
+    );
+    assert!((h.whirl_ratio - g2.sqrt()).abs() < 1e-6, "{h:?}");
+    assert!(h.loses_stability);
+    assert!(branch.points[0].growth.unwrap() < 0.0 && branch.points[3].growth.unwrap() > 0.0);
 }
 
 mod support;

@@ -56,6 +56,12 @@ pub struct EquilibriumPoint {
     pub films: Vec<FilmPoint>,
     /// Newton iterations spent reaching it (load ramp and halved steps included).
     pub iterations: usize,
+    /// max Re λ [1/s] of the rotor linearised there (`null` when not computed).
+    #[serde(default)]
+    pub growth: Option<f64>,
+    /// |Im λ| [rad/s] of that eigenvalue: the whirl frequency at an onset.
+    #[serde(default)]
+    pub whirl_frequency: Option<f64>,
     /// The equilibrium displacement of every DOF [m] (not in JSON).
     #[serde(skip)]
     pub state: Vec<f64>,
@@ -75,6 +81,9 @@ pub struct EquilibriumResult {
     pub status: Status,
     /// One point per speed reached.
     pub points: Vec<EquilibriumPoint>,
+    /// Where the equilibrium's stability changes: onsets of oil whirl (located).
+    #[serde(default)]
+    pub hopf: Vec<super::oil_whirl::HopfPoint>,
 }
 
 /// Newton's iteration limit per solve.
@@ -122,6 +131,8 @@ pub fn equilibria<S: SecondOrderSystem + Clone>(model: &S, speeds: &[f64]) -> Eq
             speed,
             films,
             iterations,
+            growth: None,
+            whirl_frequency: None,
             state: q.clone(),
         });
     }
@@ -130,7 +141,44 @@ pub fn equilibria<S: SecondOrderSystem + Clone>(model: &S, speeds: &[f64]) -> Eq
         kind: "bearing_equilibrium".into(),
         status,
         points,
+        hopf: Vec::new(),
     }
+}
+
+/// The equilibrium at `speed` continued from the equilibrium `from` of `model` (`None` when
+/// Newton fails on the way).
+pub fn continued<S: SecondOrderSystem + Clone>(
+    model: &S,
+    from: &EquilibriumPoint,
+    speed: f64,
+) -> Option<EquilibriumPoint> {
+    let mut m = model.clone();
+    let handle = m.resolve_param(&ParamId("speed".into()))?;
+    let mut solver = Solver::new(&m);
+    let mut q = from.state.clone();
+    let mut iterations = 0;
+    let mut at = |m: &mut S, (speed, lambda): (f64, f64)| {
+        m.set_param_of(&handle, speed);
+        lambda
+    };
+    solver
+        .follow(
+            &mut m,
+            &mut at,
+            &mut q,
+            (from.speed, 1.0),
+            (speed, 1.0),
+            &mut iterations,
+        )
+        .ok()?;
+    Some(EquilibriumPoint {
+        speed,
+        films: films(&m, &q, speed),
+        iterations,
+        growth: None,
+        whirl_frequency: None,
+        state: q,
+    })
 }
 
 /// The static equilibrium of `system` as it stands (its speed and parameters), reached from

@@ -14,6 +14,7 @@ pub mod hysteretic_rotor;
 // `modal::modal` is the analysis of the same name as the family; the layout is one file per concept.
 #[allow(clippy::module_inception)]
 pub mod modal;
+pub mod oil_whirl;
 pub mod stability;
 pub mod stability_map;
 pub mod unbalance;

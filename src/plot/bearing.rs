@@ -1,5 +1,6 @@
 //! Plots of fluid-film bearing equilibria: the journal-centre locus of each film in its
-//! clearance circle (x/c, y/c, the speed range noted), and the first film's dimensionless
+//! clearance circle (x/c, y/c, the speed range noted; hollow marks where the equilibrium is
+//! unstable, the first Hopf point in the legend), and the first film's dimensionless
 //! stiffness k c/W and damping d Ω c/W (clearance c, load W) against the Sommerfeld number (the
 //! classical bearing-design chart, Someya's and Raimondi–Boyd's form).
 
@@ -65,6 +66,14 @@ impl Figure for EquilibriumFigure<'_> {
                 .filter_map(|p| style::finite(p.films[k].journal[0], p.films[k].journal[1]))
                 .collect();
             let label = format!("element {}", r.points[0].films[k].element);
+            let label = match (k, r.hopf.first()) {
+                (0, Some(h)) => format!(
+                    "{label}; Hopf {:.0} rev/min, ν/Ω = {:.3}",
+                    h.speed * RPM,
+                    h.whirl_ratio
+                ),
+                _ => label,
+            };
             chart
                 .draw_series(LineSeries::new(
                     line.clone(),
@@ -73,9 +82,16 @@ impl Figure for EquilibriumFigure<'_> {
                 .msg()?
                 .label(label.as_str())
                 .legend(sample(c));
-            chart
-                .draw_series(line.iter().map(|&p| Circle::new(p, 3, c.filled())))
-                .msg()?;
+            // Filled: a stable equilibrium; hollow: unstable (oil whirl grows).
+            let marks = r.points.iter().filter_map(|p| {
+                let at = style::finite(p.films[k].journal[0], p.films[k].journal[1])?;
+                let style = match p.growth {
+                    Some(g) if g > 0.0 => c.stroke_width(1),
+                    _ => c.filled(),
+                };
+                Some(Circle::new(at, 3, style))
+            });
+            chart.draw_series(marks).msg()?;
             loci.push(line);
             labels.push(label);
         }

@@ -118,8 +118,11 @@ pub fn run(
     let mut speeds = a.speeds();
     let mut film_status = None;
     if let Some(d) = model.dynamic.as_ref().filter(|d| has_films(*d)) {
-        let eq = equilibria(d, &speeds);
+        let mut eq = equilibria(d, &speeds);
         if let RotorAnalysis::BearingEquilibrium(_) = a {
+            if let Some(h) = crate::modal::oil_whirl::locate_hopf(d, &mut eq) {
+                eq.hopf = h;
+            }
             return bearing_equilibrium(&eq, out);
         }
         speeds.truncate(eq.points.len());
@@ -261,10 +264,11 @@ pub fn run(
 }
 
 const EQUILIBRIUM_HEADER: &str = "speed,element,eccentricity_ratio,attitude_angle,sommerfeld,\
-kxx,kxy,kyx,kyy,cxx,cxy,cyx,cyy,journal_x,journal_y,load_x,load_y\n";
+kxx,kxy,kyx,kyy,cxx,cxy,cyx,cyy,journal_x,journal_y,load_x,load_y,growth,whirl_frequency\n";
 
 /// Writes a bearing-equilibrium sweep: a CSV row per film and speed (`sommerfeld` empty for
-/// a film carrying no load or a damper), the JSON and the plot.
+/// a film carrying no load or a damper; the rotor's growth and whirl frequency repeated on
+/// each film's row), the JSON and the plot; its Hopf points are the summary's events.
 fn bearing_equilibrium(
     r: &EquilibriumResult,
     out: &mut Staged,
@@ -289,13 +293,26 @@ fn bearing_equilibrium(
             {
                 s.push_str(&format!(",{v:.12e}"));
             }
+            for v in [p.growth, p.whirl_frequency] {
+                s.push_str(&v.map_or(",".into(), |v| format!(",{v:.12e}")));
+            }
             s.push('\n');
         }
     }
     out.write("csv", s.as_bytes())?;
     out.json(r)?;
     out.render(|p| crate::plot::bearing_equilibrium(r, p))?;
-    Ok((r.status.clone(), Vec::new()))
+    let events = r
+        .hopf
+        .iter()
+        .map(|h| SummaryEvent {
+            kind: "hopf".into(),
+            parameter: h.speed,
+            amplitude: 0.0,
+            omega: Some(h.frequency),
+        })
+        .collect();
+    Ok((r.status.clone(), events))
 }
 
 /// Re-renders a saved rotordynamic result of `kind` into `out`; `None` when the kind is not

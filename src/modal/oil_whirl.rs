@@ -1,0 +1,144 @@
+//! Oil whirl: the stability of a rotor's static equilibrium on its fluid films along speed,
+//! and the Hopf points where it is lost (or regained). At each equilibrium the linearised
+//! rotor
+//!
+//! M q̈ + (C(Ω) + C_f) q̇ + (K(Ω) + K_f) q = 0
+//!
+//! (K_f, C_f the films' exact derivatives there) has eigenvalues λ of the state matrix; the
+//! growth is max Re λ and the whirl frequency ν = |Im λ| of that eigenvalue. Where the growth
+//! changes sign between two speeds of the sweep, the crossing is bisected in speed, the
+//! equilibrium re-solved at each trial from the bracket's, to 1e-12 of the speed: a Hopf
+//! point, the onset of oil whirl at the whirl frequency ratio ν/Ω (→ 1/2 for a lightly
+//! loaded rigid rotor; Lund 1966, Childs 1993 §3.7).
+
+use super::equilibrium::{EquilibriumPoint, EquilibriumResult};
+use crate::linalg::C64;
+use crate::system::{Context, ParamId, SecondOrderSystem};
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+
+/// A Hopf point of the equilibrium branch.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HopfPoint {
+    /// Speed Ω [rad/s].
+    pub speed: f64,
+    /// Whirl frequency ν [rad/s] of the crossing eigenvalues ±iν.
+    pub frequency: f64,
+    /// ν/Ω [-].
+    pub whirl_ratio: f64,
+    /// Whether the equilibrium loses stability with rising speed (false: regains it).
+    pub loses_stability: bool,
+}
+
+/// Most states the dense eigenvalue problem is solved for (2n: a 1500-DOF rotor).
+pub const MAX_STATES: usize = 3000;
+
+/// Bisection stop, relative to the speed.
+const SPEED_TOLERANCE: f64 = 1e-12;
+
+/// Fills each point's `growth` and `whirl_frequency` from the linearised `model` at its
+/// equilibrium and returns the Hopf points between them, located (see the module doc).
+/// Models over [`MAX_STATES`] states are left without (`None`).
+pub fn locate_hopf<S: SecondOrderSystem + Clone>(
+    model: &S,
+    result: &mut EquilibriumResult,
+) -> Option<Vec<HopfPoint>> {
+    if 2 * model.ndof() > MAX_STATES {
+        return None;
+    }
+    let mut m = model.clone();
+    let speed = m.resolve_param(&ParamId("speed".into()))?;
+    let leading_at = |m: &mut S, p: &EquilibriumPoint| {
+        m.set_param_of(&speed, p.speed);
+        leading(m, &p.state)
+    };
+    for p in &mut result.points {
+        let l = leading_at(&mut m, p);
+        p.growth = l.map(|(g, _)| g);
+        p.whirl_frequency = l.map(|(_, z)| z.im.abs());
+    }
+    let mut hopf = Vec::new();
+    for w in result.points.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let (Some(ga), Some(gb)) = (a.growth, b.growth) else {
+            continue;
+        };
+        if (ga > 0.0) == (gb > 0.0) {
+            continue;
+        }
+        // Bisect in speed, each trial's equilibrium continued from the stable-side end.
+        let (mut lo, mut hi) = (a.clone(), b.clone());
+        let mut last = None;
+        while (hi.speed - lo.speed).abs() > SPEED_TOLERANCE * hi.speed.abs() {
+            let mid = 0.5 * (lo.speed + hi.speed);
+            let Some(p) = super::equilibrium::continued(&m, &lo, mid) else {
+                break;
+            };
+            m.set_param_of(&speed, mid);
+            let Some((g, z)) = leading(&mut m, &p.state) else {
+                break;
+            };
+            last = Some(z);
+            if (g > 0.0) == (ga > 0.0) {
+                lo = p;
+            } else {
+                hi = p;
+            }
+        }
+        let at = 0.5 * (lo.speed + hi.speed);
+        let frequency = last.map_or(b.whirl_frequency.unwrap_or(0.0), |z| z.im.abs());
+        hopf.push(HopfPoint {
+            speed: at,
+            frequency,
+            whirl_ratio: frequency / at.abs(),
+            loses_stability: gb > 0.0,
+        });
+    }
+    Some(hopf)
+}
+
+/// The growth max Re λ and the eigenvalue that has it, of `m` linearised at the equilibrium
+/// `q` (rigid-body eigenvalues, |λ| below 1e-6 of the largest, left out; a growth within
+/// 1e-12 of the largest |λ| is 0).
+fn leading<S: SecondOrderSystem + ?Sized>(m: &mut S, q: &[f64]) -> Option<(f64, C64)> {
+    let n = m.ndof();
+    let (mut k, mut c) = (m.stiffness().clone(), m.damping().clone());
+    let ctx = Context::of(&*m, 0.0, 0.0);
+    for e in m.nonlinear() {
+        let dofs = e.dofs();
+        let l = dofs.len();
+        let local: Vec<f64> = dofs.iter().map(|&d| q[d]).collect();
+        let (mut kq, mut cq) = (vec![0.0; l * l], vec![0.0; l * l]);
+        e.add_jacobian(&ctx, &local, &vec![0.0; l], &mut kq, &mut cq);
+        for (a, &da) in dofs.iter().enumerate() {
+            for (b, &db) in dofs.iter().enumerate() {
+                k[(da, db)] += kq[a * l + b];
+                c[(da, db)] += cq[a * l + b];
+            }
+        }
+    }
+    // A = [[0, I], [−M⁻¹K, −M⁻¹C]].
+    use faer::linalg::solvers::Solve;
+    let lu = m.mass().partial_piv_lu();
+    let mk = lu.solve(&k);
+    let mc = lu.solve(&c);
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -mk[(i - n, j)],
+        (false, false) => -mc[(i - n, j - n)],
+    });
+    let ev = crate::linalg::eigenvalues(a.as_ref())?;
+    let scale = ev.iter().fold(0.0f64, |s, z| s.max(z.norm()));
+    let top = ev
+        .iter()
+        .filter(|z| z.norm() > 1e-6 * scale)
+        .max_by(|x, y| x.re.total_cmp(&y.re))
+        .copied()?;
+    let g = if top.re.abs() <= 1e-12 * scale {
+        0.0
+    } else {
+        top.re
+    };
+    Some((g, top))
+}
