@@ -332,11 +332,60 @@ range = [10.0, 400.0]
     g.finish();
 }
 
+/// Short journal bearings: one film force with its Jacobian (a journal off centre with a
+/// squeeze velocity, half-Sommerfeld), and the Jeffcott rotor of
+/// `studies/jeffcott_journal_bearings.toml` (28 DOF, two films): its 100-speed equilibrium
+/// sweep, and that sweep with the growth at every speed and the Hopf point located.
+fn film_bearings(c: &mut Criterion) {
+    use whirl::elements::{Cavitation, ShortFilm};
+    whirl::linalg::init_single_threaded();
+    let mut g = c.benchmark_group("film_bearings");
+    let film = ShortFilm {
+        radius: 0.05,
+        length: 0.03,
+        clearance: 1e-4,
+        viscosity: 0.01,
+        cavitation: Cavitation::HalfSommerfeld,
+    };
+    g.bench_function("short_film_force_and_jacobian", |b| {
+        b.iter(|| {
+            black_box(film.evaluate(
+                black_box(400.0),
+                black_box([3e-5, -4e-5]),
+                black_box([1e-3, 2e-3]),
+                true,
+            ))
+        })
+    });
+    g.sample_size(20);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/jeffcott_journal_bearings.toml"
+    );
+    let study = whirl::study::resolve("jeffcott", &std::fs::read_to_string(path).unwrap()).unwrap();
+    let whirl::study::dynamics::Model::Rotor(rm) = &study.model else {
+        panic!("a rotor study")
+    };
+    let model = rm.dynamic.clone().unwrap();
+    let speeds: Vec<f64> = (0..100).map(|k| 20.0 + 20.0 * k as f64).collect();
+    g.bench_function("jeffcott_equilibrium_100_speeds", |b| {
+        b.iter(|| black_box(whirl::modal::equilibria(&model, &speeds)))
+    });
+    g.bench_function("jeffcott_equilibrium_stability_hopf", |b| {
+        b.iter(|| {
+            let mut r = whirl::modal::equilibria(&model, &speeds);
+            black_box(whirl::modal::oil_whirl::locate_hopf(&model, &mut r))
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     rotor,
     benches,
     ross_compressor,
     large_rotors,
-    nonlinear_rotors
+    nonlinear_rotors,
+    film_bearings
 );
 criterion_main!(rotor);

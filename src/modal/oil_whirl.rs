@@ -6,8 +6,9 @@
 //!
 //! (K_f, C_f the films' exact derivatives there) has eigenvalues λ of the state matrix; the
 //! growth is max Re λ and the whirl frequency ν = |Im λ| of that eigenvalue. Where the growth
-//! changes sign between two speeds of the sweep, the crossing is bisected in speed, the
-//! equilibrium re-solved at each trial from the bracket's, to 1e-12 of the speed: a Hopf
+//! changes sign between two speeds of the sweep, the crossing is found by regula falsi
+//! (Illinois) in speed, the equilibrium re-solved at each trial from the bracket's, to 1e-12
+//! of the speed: a Hopf
 //! point, the onset of oil whirl at the whirl frequency ratio ν/Ω (→ 1/2 for a lightly
 //! loaded rigid rotor; Lund 1966, Childs 1993 §3.7).
 
@@ -33,7 +34,7 @@ pub struct HopfPoint {
 /// Most states the dense eigenvalue problem is solved for (2n: a 1500-DOF rotor).
 pub const MAX_STATES: usize = 3000;
 
-/// Bisection stop, relative to the speed.
+/// The crossing's stop, relative to the speed.
 const SPEED_TOLERANCE: f64 = 1e-12;
 
 /// Fills each point's `growth` and `whirl_frequency` from the linearised `model` at its
@@ -66,26 +67,56 @@ pub fn locate_hopf<S: SecondOrderSystem + Clone>(
         if (ga > 0.0) == (gb > 0.0) {
             continue;
         }
-        // Bisect in speed, each trial's equilibrium continued from the stable-side end.
-        let (mut lo, mut hi) = (a.clone(), b.clone());
+        // Regula falsi (Illinois) in speed on the growth, each trial's equilibrium continued
+        // from the bracket end on its side.
+        let (mut lo, mut hi) = ((a.clone(), ga), (b.clone(), gb));
         let mut last = None;
-        while (hi.speed - lo.speed).abs() > SPEED_TOLERANCE * hi.speed.abs() {
-            let mid = 0.5 * (lo.speed + hi.speed);
-            let Some(p) = super::equilibrium::continued(&m, &lo, mid) else {
+        let mut side = 0i8;
+        let mut at = 0.5 * (a.speed + b.speed);
+        for _ in 0..100 {
+            let (s0, g0, s1, g1) = (lo.0.speed, lo.1, hi.0.speed, hi.1);
+            let trial = s1 - g1 * (s1 - s0) / (g1 - g0);
+            let trial = if trial.is_finite() && (trial - s0) * (trial - s1) < 0.0 {
+                trial
+            } else {
+                0.5 * (s0 + s1)
+            };
+            let done = (trial - at).abs() <= SPEED_TOLERANCE * trial.abs()
+                || (s1 - s0).abs() <= SPEED_TOLERANCE * s1.abs();
+            at = trial;
+            if done {
+                break;
+            }
+            let from = if (trial - s0).abs() < (trial - s1).abs() {
+                &lo.0
+            } else {
+                &hi.0
+            };
+            let Some(p) = super::equilibrium::continued(&m, from, trial) else {
                 break;
             };
-            m.set_param_of(&speed, mid);
+            m.set_param_of(&speed, trial);
             let Some((g, z)) = leading(&mut m, &p.state) else {
                 break;
             };
             last = Some(z);
+            if g == 0.0 {
+                break;
+            }
             if (g > 0.0) == (ga > 0.0) {
-                lo = p;
+                lo = (p, g);
+                if side == -1 {
+                    hi.1 *= 0.5;
+                }
+                side = -1;
             } else {
-                hi = p;
+                hi = (p, g);
+                if side == 1 {
+                    lo.1 *= 0.5;
+                }
+                side = 1;
             }
         }
-        let at = 0.5 * (lo.speed + hi.speed);
         let frequency = last.map_or(b.whirl_frequency.unwrap_or(0.0), |z| z.im.abs());
         hopf.push(HopfPoint {
             speed: at,
