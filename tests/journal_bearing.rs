@@ -523,3 +523,79 @@ fn harmonic_balance_on_films_tends_to_the_linearised_response() {
     assert!(errors[1] < 1e-6, "{errors:?}");
     assert!(errors[0] / errors[1] > 30.0, "not O(a²): {errors:?}");
 }
+
+/// The synchronous unbalance response by harmonic balance on the nonlinear films (Hill
+/// stability, condensed on the journals) loses stability at a Neimark–Sacker point that tends
+/// to the Hopf point of the equilibrium branch as the unbalance vanishes — two independent
+/// routes to the onset of oil whirl (Floquet multipliers of a periodic orbit vs eigenvalues
+/// of the linearised equilibrium). The unbalance shifts the onset by O(me²): measured 2.8e-6
+/// and 2.8e-8 of the speed at me = 1e-6 and 1e-7 kg·m; asserted < 1e-7 at the smaller and a
+/// ≥ 30× fall (the slope 100×). The crossing multiplier's angle is 2π ν/Ω with the Hopf's
+/// whirl ratio, to 1e-5.
+#[test]
+fn neimark_sacker_of_the_unbalance_response_tends_to_the_hopf_point() {
+    let equilibrium = rotor_study(
+        "",
+        r#"
+[[analysis]]
+name = "eq"
+kind = "bearing_equilibrium"
+speed = [900.0, 1000.0]
+points = 3
+"#,
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |text: &str, name: &str| -> serde_json::Value {
+        let file = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = tmp.path().join(name);
+        let (code, err) = support::run(&file, &out);
+        assert_eq!(code, Some(0), "{err}");
+        serde_json::from_str(&std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap())
+            .unwrap()
+    };
+    let eq = run(&equilibrium.replace("name = \"eq\"", "name = \"eq\""), "eq");
+    let hopf = &eq["hopf"][0];
+    let (speed, ratio) = (hopf["speed"].as_f64().unwrap(), hopf["whirl_ratio"].as_f64().unwrap());
+    let mut shifts = Vec::new();
+    for me in ["1.0e-6", "1.0e-7"] {
+        let text = rotor_study(
+            "",
+            r#"
+[[analysis]]
+name = "hb"
+kind = "frf"
+parameter = "speed"
+range = [900.0, 1000.0]
+harmonics = 4
+samples = 64
+response_dof = 12
+condense = true
+"#,
+        )
+        .replace(
+            "loads = [ { kind = \"gravity\", acceleration = [0.0, -9.81] } ]",
+            &format!(
+                "loads = [ {{ kind = \"gravity\", acceleration = [0.0, -9.81] }}, \
+                 {{ kind = \"unbalance\", node = 3, magnitude = {me} }} ]"
+            ),
+        );
+        let hb = run(&text, "hb");
+        let ns: Vec<&serde_json::Value> = hb["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["kind"] == "neimark_sacker")
+            .collect();
+        assert_eq!(ns.len(), 1, "{:?}", hb["events"]);
+        let at = ns[0]["parameter"].as_f64().unwrap();
+        let mu = &ns[0]["multiplier"];
+        let angle = mu[1].as_f64().unwrap().atan2(mu[0].as_f64().unwrap()).abs();
+        let rotation = 1.0 - angle / std::f64::consts::TAU;
+        assert!((rotation - ratio).abs() < 1e-5, "ν/Ω {rotation} vs Hopf {ratio}");
+        shifts.push((at - speed).abs() / speed);
+    }
+    println!("NS − Hopf, relative: {shifts:?}");
+    assert!(shifts[1] < 1e-7, "{shifts:?}");
+    assert!(shifts[0] / shifts[1] > 30.0, "not O(me²): {shifts:?}");
+}
