@@ -50,13 +50,14 @@ fn every_bundled_study_runs_and_writes_its_files() {
 
 /// Studies that take minutes (a figure's worth of brute-force integrations): `whirl check`
 /// validates the whole file and only these of their analyses run here; their physics is
-/// tested in tests/rotor_nonlinear.rs.
-const LONG: [(&str, &[&str]); 2] = [
+/// tested in tests/rotor_nonlinear.rs and tests/journal_bearing.rs.
+const LONG: [(&str, &[&str]); 3] = [
     (
         "ball_bearing_rotor",
         &["period_one", "vc_spectrum", "periodic_lyapunov"],
     ),
     ("two_disk_rub", &["speed_response"]),
+    ("squeeze_film_damper_rotor", &["speed_response"]),
 ];
 
 /// `whirl run` of a study (or of one analysis): exit 0, every analysis a success, every file

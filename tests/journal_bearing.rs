@@ -556,7 +556,10 @@ points = 3
     };
     let eq = run(&equilibrium.replace("name = \"eq\"", "name = \"eq\""), "eq");
     let hopf = &eq["hopf"][0];
-    let (speed, ratio) = (hopf["speed"].as_f64().unwrap(), hopf["whirl_ratio"].as_f64().unwrap());
+    let (speed, ratio) = (
+        hopf["speed"].as_f64().unwrap(),
+        hopf["whirl_ratio"].as_f64().unwrap(),
+    );
     let mut shifts = Vec::new();
     for me in ["1.0e-6", "1.0e-7"] {
         let text = rotor_study(
@@ -592,7 +595,10 @@ condense = true
         let mu = &ns[0]["multiplier"];
         let angle = mu[1].as_f64().unwrap().atan2(mu[0].as_f64().unwrap()).abs();
         let rotation = 1.0 - angle / std::f64::consts::TAU;
-        assert!((rotation - ratio).abs() < 1e-5, "ν/Ω {rotation} vs Hopf {ratio}");
+        assert!(
+            (rotation - ratio).abs() < 1e-5,
+            "ν/Ω {rotation} vs Hopf {ratio}"
+        );
         shifts.push((at - speed).abs() / speed);
     }
     println!("NS − Hopf, relative: {shifts:?}");

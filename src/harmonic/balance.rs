@@ -367,8 +367,8 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     }
 
     /// Linear response (no nonlinear forces) at continuation value `p`: the usual start guess.
-    /// On fluid films (which alone may carry the structure) it is the static equilibrium in
-    /// the constant block, the harmonics zero.
+    /// On fluid films (which alone may carry the structure) it is the response linearised
+    /// about the static equilibrium (films' exact derivatives there).
     pub fn linear_guess(&mut self, p: f64) -> Vec<f64> {
         if crate::modal::equilibrium::has_films(&self.system) {
             if let Some(u) = self.equilibrium_guess(p) {
@@ -399,7 +399,8 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         self.blockwise_linear_solve(a.as_ref(), &rhs)
     }
 
-    /// The static equilibrium at `p` as unknowns (the constant block; `None` if not found).
+    /// The static equilibrium at `p` as unknowns, plus the linear response about it (`None`
+    /// if no equilibrium is found).
     fn equilibrium_guess(&mut self, p: f64) -> Option<Vec<f64>> {
         self.apply_param(p);
         let q = crate::modal::equilibrium::static_equilibrium(&mut self.system)?;
@@ -410,6 +411,20 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             }
         } else {
             u[..self.n].copy_from_slice(&q);
+        }
+        // One Newton step from the constant orbit: the response of the structure with the
+        // elements linearised at the equilibrium (the harmonics of the AFT Jacobian there).
+        let nd = self.dim();
+        let mut r = vec![0.0; nd];
+        self.residual_into(&u, p, &mut r);
+        let mut lu = crate::linalg::Lu::new(nd);
+        self.jacobian_into(&u, p, lu.storage_mut());
+        lu.factor_stored();
+        lu.solve_in_place(&mut r);
+        if r.iter().all(|v| v.is_finite()) {
+            for (a, d) in u.iter_mut().zip(&r) {
+                *a -= d;
+            }
         }
         Some(u)
     }
