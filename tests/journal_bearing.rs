@@ -554,7 +554,7 @@ points = 3
         serde_json::from_str(&std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap())
             .unwrap()
     };
-    let eq = run(&equilibrium.replace("name = \"eq\"", "name = \"eq\""), "eq");
+    let eq = run(&equilibrium, "eq");
     let hopf = &eq["hopf"][0];
     let (speed, ratio) = (
         hopf["speed"].as_f64().unwrap(),
