@@ -605,3 +605,126 @@ condense = true
     assert!(shifts[1] < 1e-7, "{shifts:?}");
     assert!(shifts[0] / shifts[1] > 30.0, "not O(me²): {shifts:?}");
 }
+
+mod common;
+
+/// Oil whirl limit cycles of the rigid 500 N journal (`rigid_rotor_threshold_matches_lund`):
+/// born at the Hopf point by autonomous harmonic balance (H = 8), the branch is supercritical
+/// for this bearing at ε ≈ 0.40 (stable cycles above the threshold, whirl ratio 0.524 at
+/// onset) and its first-order amplitude grows as √(Ω − Ω_h) (checked: the amplitude² over
+/// Ω − Ω_h is constant to 10 % over the first 0.2 % of the speed). Against an independent
+/// long-time integration (classical RK4, 2e5 steps per 100 periods, from the HB orbit
+/// perturbed by 5 %): the attracting orbit's period 2π/ω to 1e-6 and its peak |x − x₀| to
+/// 1e-4 relative (H = 8 truncation ~1e-6, RK4 error ~1e-9; 100 periods of decay of the
+/// perturbation at the stable cycle's Floquet rate).
+#[test]
+fn oil_whirl_limit_cycles_by_autonomous_balance_match_integration() {
+    use whirl::harmonic::autonomous::{limit_cycles, Criticality};
+    use whirl::harmonic::HarmonicOptions;
+    use whirl::system::{ParamId, SecondOrderSystem};
+    let m = 500.0 / 9.81;
+    let heavy = journal_on_bearing(m);
+    let mut branch = equilibria(&heavy, &[600.0, 900.0]);
+    let hopf = whirl::modal::oil_whirl::locate_hopf(&heavy, &mut branch).unwrap();
+    let h = &hopf[0];
+    let opts = HarmonicOptions {
+        harmonics: 8,
+        samples: 64,
+        subharmonic: 1,
+        condense: None,
+    };
+    let c = whirl::continuation::ContinuationOptions::default();
+    let lc = limit_cycles(
+        &heavy,
+        &opts,
+        &c,
+        h,
+        &branch.points[0],
+        (600.0, 830.0),
+        0,
+        &mut whirl::system::Silent,
+    )
+    .expect("a cycle branch");
+    assert_eq!(lc.criticality, Criticality::Supercritical);
+    assert!(lc.curve.status.is_success(), "{:?}", lc.curve.status);
+    let first = &lc.curve.points[0];
+    let ratio = first.frequency.unwrap() / first.parameter;
+    assert!(
+        (ratio - h.whirl_ratio).abs() < 1e-2,
+        "onset whirl ratio {ratio} vs {}",
+        h.whirl_ratio
+    );
+    assert!(lc.curve.points.iter().all(|p| p.stable == Some(true)));
+    // Normal form: r² ∝ Ω − Ω_h near the onset (r the first harmonic of x).
+    let slopes: Vec<f64> = lc
+        .curve
+        .points
+        .iter()
+        .filter(|p| p.parameter - h.speed < 2e-3 * h.speed)
+        .map(|p| (p.coefficients[2].powi(2) + p.coefficients[4].powi(2)) / (p.parameter - h.speed))
+        .collect();
+    assert!(slopes.len() >= 3, "{} points near the onset", slopes.len());
+    let (lo, hi) = slopes
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!(hi < 1.1 * lo, "r²/(Ω − Ω_h) from {lo:e} to {hi:e}");
+    // The point nearest 820 rad/s, integrated at its speed.
+    let p = lc
+        .curve
+        .points
+        .iter()
+        .min_by(|a, b| {
+            (a.parameter - 820.0)
+                .abs()
+                .total_cmp(&(b.parameter - 820.0).abs())
+        })
+        .unwrap();
+    let w = p.frequency.unwrap();
+    let period = std::f64::consts::TAU / w;
+    let mut sys = heavy.clone();
+    sys.set_param(&ParamId("speed".into()), p.parameter);
+    let n = 2;
+    let mut y = common::hb_initial_state(&p.coefficients, n, w);
+    let x0 = p.coefficients[0];
+    for v in y.iter_mut() {
+        *v *= 1.05;
+    }
+    let f = |t: f64, y: &[f64]| common::rhs(&sys, 0.0, t, y);
+    let steps = 2000;
+    y = common::rk4(&f, &y, 100.0 * period, 100 * steps);
+    // The last period, sampled: peak |x − x₀| and the upward crossings of x₀ for the period.
+    let hstep = period / steps as f64;
+    let (mut peak, mut crossings, mut t) = (0.0f64, Vec::new(), 0.0);
+    for _ in 0..3 * steps {
+        let next = common::rk4(&f, &y, hstep, 1);
+        if y[0] < x0 && next[0] >= x0 {
+            crossings.push(t + hstep * (x0 - y[0]) / (next[0] - y[0]));
+        }
+        peak = peak.max((next[0] - x0).abs());
+        y = next;
+        t += hstep;
+    }
+    let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    assert!(
+        (measured - period).abs() < 1e-6 * period,
+        "period {measured} vs HB {period}"
+    );
+    // HB's peak of x − x₀ over one period, densely sampled.
+    let hb_peak = (0..4000)
+        .map(|k| {
+            let th = std::f64::consts::TAU * k as f64 / 4000.0;
+            (1..=8)
+                .map(|j| {
+                    let (c, s) = (p.coefficients[(2 * j - 1) * n], p.coefficients[2 * j * n]);
+                    c * (j as f64 * th).cos() + s * (j as f64 * th).sin()
+                })
+                .sum::<f64>()
+                .abs()
+        })
+        .fold(0.0f64, f64::max);
+    assert!(
+        (peak - hb_peak).abs() < 1e-4 * hb_peak,
+        "peak {peak:e} vs HB {hb_peak:e}"
+    );
+    let _ = SecondOrderSystem::ndof(&sys);
+}

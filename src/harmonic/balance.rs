@@ -354,6 +354,17 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         }
     }
 
+    /// Index among the unknowns of DOF `dof`'s coefficient in block `block` (condensed: only
+    /// the retained DOFs have one).
+    pub fn unknown_index(&self, block: usize, dof: usize) -> Option<usize> {
+        if self.condensation.is_some() {
+            let slot = self.nl_dofs.iter().position(|&d| d == dof)?;
+            Some(block * self.stride + slot)
+        } else {
+            (dof < self.n).then_some(block * self.n + dof)
+        }
+    }
+
     /// Index of the coefficient of DOF `dof` in harmonic block `block` (0 = c₀, 2k−1 = c_k,
     /// 2k = s_k).
     #[inline]

@@ -1,5 +1,6 @@
 //! Harmonic balance (AFT) and Hill stability of periodic responses.
 
+pub mod autonomous;
 pub mod balance;
 pub mod condensed;
 pub mod cost;

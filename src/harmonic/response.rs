@@ -27,6 +27,9 @@ pub struct CurvePoint {
     pub event: Option<usize>,
     /// Fourier coefficients, block by block [c₀ | c₁ | s₁ | …], n DOFs per block.
     pub coefficients: Vec<f64>,
+    /// The orbit's own frequency ω [rad/s] on a branch of free (autonomous) orbits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
 }
 
 /// A special point in physical terms.
@@ -120,6 +123,7 @@ pub fn curve_from_branch(
                 multipliers: p.multipliers,
                 event: p.event,
                 coefficients: p.state,
+                frequency: None,
             }
         })
         .collect();

@@ -128,13 +128,13 @@ pub fn locate_hopf<S: SecondOrderSystem + Clone>(
     Some(hopf)
 }
 
-/// The growth max Re λ and the eigenvalue that has it, of `m` linearised at the equilibrium
-/// `q` (rigid-body eigenvalues, |λ| below 1e-6 of the largest, left out; a growth within
-/// 1e-12 of the largest |λ| is 0).
-fn leading<S: SecondOrderSystem + ?Sized>(m: &mut S, q: &[f64]) -> Option<(f64, C64)> {
+/// The state matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] of `m` linearised at the equilibrium `q`
+/// (K, C with the elements' derivatives at rest there).
+fn state_matrix<S: SecondOrderSystem + ?Sized>(m: &S, q: &[f64]) -> Mat<f64> {
+    use faer::linalg::solvers::Solve;
     let n = m.ndof();
     let (mut k, mut c) = (m.stiffness().clone(), m.damping().clone());
-    let ctx = Context::of(&*m, 0.0, 0.0);
+    let ctx = Context::of(m, 0.0, 0.0);
     for e in m.nonlinear() {
         let dofs = e.dofs();
         let l = dofs.len();
@@ -148,17 +148,22 @@ fn leading<S: SecondOrderSystem + ?Sized>(m: &mut S, q: &[f64]) -> Option<(f64, 
             }
         }
     }
-    // A = [[0, I], [−M⁻¹K, −M⁻¹C]].
-    use faer::linalg::solvers::Solve;
     let lu = m.mass().partial_piv_lu();
     let mk = lu.solve(&k);
     let mc = lu.solve(&c);
-    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+    Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
         (true, true) => 0.0,
         (true, false) => f64::from(u8::from(j - n == i)),
         (false, true) => -mk[(i - n, j)],
         (false, false) => -mc[(i - n, j - n)],
-    });
+    })
+}
+
+/// The growth max Re λ and the eigenvalue that has it, of `m` linearised at the equilibrium
+/// `q` (rigid-body eigenvalues, |λ| below 1e-6 of the largest, left out; a growth within
+/// 1e-12 of the largest |λ| is 0).
+fn leading<S: SecondOrderSystem + ?Sized>(m: &mut S, q: &[f64]) -> Option<(f64, C64)> {
+    let a = state_matrix(m, q);
     let ev = crate::linalg::eigenvalues(a.as_ref())?;
     let scale = ev.iter().fold(0.0f64, |s, z| s.max(z.norm()));
     let top = ev
@@ -172,4 +177,43 @@ fn leading<S: SecondOrderSystem + ?Sized>(m: &mut S, q: &[f64]) -> Option<(f64, 
         top.re
     };
     Some((g, top))
+}
+
+/// The critical mode at a Hopf point: the eigenvalue λ ≈ iν of `m` linearised at `q` with
+/// the largest real part (Im λ > 0) and its displacement part φ (n entries, normalised to
+/// max |φ_i| = 1 with that entry real), by two steps of inverse iteration.
+pub fn critical_mode<S: SecondOrderSystem + ?Sized>(m: &S, q: &[f64]) -> Option<(C64, Vec<C64>)> {
+    use faer::linalg::solvers::Solve;
+    let a = state_matrix(m, q);
+    let ev = crate::linalg::eigenvalues(a.as_ref())?;
+    let scale = ev.iter().fold(0.0f64, |s, z| s.max(z.norm()));
+    let lambda = ev
+        .iter()
+        .filter(|z| z.norm() > 1e-6 * scale && z.im > 0.0)
+        .max_by(|x, y| x.re.total_cmp(&y.re))
+        .copied()?;
+    let dim = a.nrows();
+    let shift = lambda + C64::new(1e-9 * scale, 1e-9 * scale);
+    let shifted = Mat::<C64>::from_fn(dim, dim, |i, j| {
+        C64::new(a[(i, j)], 0.0) - if i == j { shift } else { C64::new(0.0, 0.0) }
+    });
+    let lu = shifted.partial_piv_lu();
+    let mut v = Mat::<C64>::from_fn(dim, 1, |i, _| C64::new(1.0 + 0.1 * i as f64, 0.0));
+    for _ in 0..3 {
+        v = lu.solve(&v);
+        let norm = (0..dim).fold(0.0f64, |s, i| s.max(v[(i, 0)].norm()));
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        for i in 0..dim {
+            v[(i, 0)] /= norm;
+        }
+    }
+    let n = dim / 2;
+    let big = (0..n).max_by(|&i, &j| v[(i, 0)].norm().total_cmp(&v[(j, 0)].norm()))?;
+    let unit = v[(big, 0)] / v[(big, 0)].norm();
+    let phi: Vec<C64> = (0..n)
+        .map(|i| v[(i, 0)] / unit / v[(big, 0)].norm())
+        .collect();
+    Some((lambda, phi))
 }

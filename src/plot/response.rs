@@ -269,6 +269,7 @@ mod tests {
             multipliers: Vec::new(),
             event: None,
             coefficients: Vec::new(),
+            frequency: None,
         }
     }
 

@@ -661,6 +661,7 @@ fn shooting(
                         multipliers: p.multipliers.clone(),
                         event: p.event,
                         coefficients: p.state.clone(),
+                        frequency: None,
                     }
                 })
                 .collect();
