@@ -691,12 +691,12 @@ fn oil_whirl_limit_cycles_by_autonomous_balance_match_integration() {
     }
     let f = |t: f64, y: &[f64]| common::rhs(&sys, 0.0, t, y);
     let steps = 2000;
-    y = common::rk4(&f, &y, 100.0 * period, 100 * steps);
+    y = common::rk4(f, &y, 100.0 * period, 100 * steps);
     // The last period, sampled: peak |x − x₀| and the upward crossings of x₀ for the period.
     let hstep = period / steps as f64;
     let (mut peak, mut crossings, mut t) = (0.0f64, Vec::new(), 0.0);
     for _ in 0..3 * steps {
-        let next = common::rk4(&f, &y, hstep, 1);
+        let next = common::rk4(f, &y, hstep, 1);
         if y[0] < x0 && next[0] >= x0 {
             crossings.push(t + hstep * (x0 - y[0]) / (next[0] - y[0]));
         }
