@@ -80,7 +80,7 @@ impl<S: SecondOrderSystem> Autonomous<S> {
         let mut lu = Lu::new(m);
         let mut f = vec![0.0; m];
         let mut col = vec![0.0; nd + 1];
-        for _ in 0..50 {
+        for _ in 0..200 {
             self.residual_into(&x, p, &mut f[..nd + 1]);
             f[nd + 1] = x[amp_index] - amplitude;
             {
@@ -98,12 +98,15 @@ impl<S: SecondOrderSystem> Autonomous<S> {
             if !f.iter().all(|v| v.is_finite()) {
                 return None;
             }
+            // Damped: near a Hopf point p moves by O(a²), so a step moving it by more than
+            // 1 % is scaled down (the full step's O(a²) residual terms could fling it).
+            let alpha = (1e-2 * p.abs() / f[nd + 1].abs()).min(1.0);
             for (xi, d) in x.iter_mut().zip(&f) {
-                *xi -= d;
+                *xi -= alpha * d;
             }
-            p -= f[nd + 1];
-            let step = f[..nd].iter().fold(0.0f64, |s, v| s.max(v.abs()));
-            if step <= tolerance * amplitude.abs() {
+            p -= alpha * f[nd + 1];
+            let step = alpha * f[..nd].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            if alpha == 1.0 && step <= tolerance * amplitude.abs() {
                 return Some((x, p));
             }
         }
@@ -205,7 +208,8 @@ pub struct LimitCycles {
 /// frequency ν [rad/s], `loses_stability` with rising speed) of its equilibrium branch, whose
 /// equilibrium near it is `near`, by autonomous harmonic balance in the speed towards `to`
 /// on the side the cycles are born (the other bound of `range` when they are born below the
-/// Hopf speed). `None` when no equilibrium, critical mode or first cycle is found.
+/// Hopf speed). `None` when the model is harmonically excited (the orbits are free: only
+/// constant loads), or no equilibrium, critical mode or first cycle is found.
 #[allow(clippy::too_many_arguments)]
 pub fn limit_cycles<S: SecondOrderSystem + Clone>(
     model: &S,
@@ -218,6 +222,14 @@ pub fn limit_cycles<S: SecondOrderSystem + Clone>(
     observer: &mut dyn crate::system::Observer,
 ) -> Option<LimitCycles> {
     use crate::system::ParamId;
+    // A free orbit: no harmonic excitation (only constant loads).
+    let forced = model
+        .forcing()
+        .iter()
+        .any(|h| h.harmonic > 0 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0));
+    if forced {
+        return None;
+    }
     let eq = crate::modal::equilibrium::continued(model, near, hopf.speed)?;
     let mut m = model.clone();
     let speed = m.resolve_param(&ParamId("speed".into()))?;
@@ -298,4 +310,22 @@ pub fn limit_cycles<S: SecondOrderSystem + Clone>(
         p.frequency = Some(w);
     }
     Some(LimitCycles { curve, criticality })
+}
+
+/// The result of `kind = "limit_cycles"`: the Hopf point the cycles start at, its criticality
+/// and the branch (`null` when no Hopf point lies in the speed range).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct LimitCycleResult {
+    /// Format version.
+    pub schema_version: u32,
+    /// `limit_cycles`.
+    pub kind: String,
+    /// How the run ended.
+    pub status: crate::system::Status,
+    /// The Hopf point of the equilibrium branch.
+    pub hopf: Option<crate::modal::oil_whirl::HopfPoint>,
+    /// Super- or subcritical.
+    pub criticality: Option<Criticality>,
+    /// The cycles (each point's `frequency` the whirl frequency ω [rad/s]).
+    pub curve: Option<super::response::ResponseCurve>,
 }

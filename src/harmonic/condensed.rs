@@ -133,8 +133,9 @@ impl SparseZ {
 
 /// One elimination: Z(σ + i k w) for k = 0..H, factorised on the DOFs b.
 pub(crate) struct Level {
-    /// Parameter value and shift σ it was built at (bit patterns).
-    key: (u64, u64),
+    /// Parameter value, shift σ and base frequency w it was built at (bit patterns: an
+    /// autonomous balance changes w at a fixed parameter).
+    key: (u64, u64, u64),
     /// Z_bb per harmonic.
     lu: Vec<Factor>,
     /// Z_bb⁻¹ per harmonic when asked for (many solves: Hill's Arnoldi), empty otherwise.
@@ -234,7 +235,7 @@ impl Condensation {
         sparse_values: impl FnOnce() -> [Vec<f64>; 3],
         inverse: bool,
     ) -> Option<(&Level, &Split)> {
-        let key = (p.to_bits(), sigma.to_bits());
+        let key = (p.to_bits(), sigma.to_bits(), w.to_bits());
         if let Some(i) = self.levels.iter().position(|l| l.key == key) {
             return Some((&self.levels[i], &self.dofs));
         }

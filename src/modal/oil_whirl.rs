@@ -19,7 +19,7 @@ use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 /// A Hopf point of the equilibrium branch.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct HopfPoint {
     /// Speed Ω [rad/s].
     pub speed: f64,

@@ -154,3 +154,31 @@ impl Figure for EquilibriumFigure<'_> {
         style::legend(&mut chart, &series, &names)
     }
 }
+
+/// Draws the oil-whirl limit cycles: the branch's amplitude over speed as a response curve
+/// (stable solid, unstable dashed, events marked), or a note when no Hopf point was found.
+pub fn limit_cycles(
+    result: &crate::harmonic::autonomous::LimitCycleResult,
+    path: &Path,
+) -> Result<(), PlotError> {
+    match &result.curve {
+        Some(c) => super::response_curve(c, path),
+        None => style::render(&NoCycles, path),
+    }
+}
+
+struct NoCycles;
+
+impl Figure for NoCycles {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let frame = Frame {
+            title: "Oil-whirl limit cycles".into(),
+            x_desc: "Ω [rad/s]".into(),
+            y_desc: "amplitude [m]".into(),
+            x: (0.0, 1.0),
+            y: (0.0, 1.0),
+        };
+        let mut chart = style::chart(root, &frame)?;
+        style::centre_note(&mut chart, &frame, "no Hopf point in the speed range")
+    }
+}

@@ -7,7 +7,7 @@ mod style;
 mod time;
 mod waterfall;
 
-pub use bearing::bearing_equilibrium;
+pub use bearing::{bearing_equilibrium, limit_cycles};
 pub use response::{fold_curve, response_curve};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};

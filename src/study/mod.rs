@@ -137,6 +137,12 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
             "rotor on film bearings: static equilibrium over speed, eccentricity, attitude, \
              Sommerfeld number, the 8 linearised coefficients",
         ),
+        (
+            "analysis",
+            "limit_cycles",
+            "rotor on film bearings: oil-whirl limit cycles from the Hopf point by autonomous \
+             harmonic balance, super/subcritical, Hill stability",
+        ),
     ]
     .into_iter()
     .chain(elements::catalogue().map(|(k, s)| ("element", k, s)))

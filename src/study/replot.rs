@@ -48,6 +48,7 @@ const KINDS: &[(&str, u32)] = &[
         "bearing_equilibrium",
         crate::modal::equilibrium::SCHEMA_VERSION,
     ),
+    ("limit_cycles", crate::harmonic::response::SCHEMA_VERSION),
 ];
 
 /// A located problem in a result file: the JSON path of the field and what is wrong.
@@ -452,6 +453,17 @@ impl Consistent for crate::modal::UnbalanceResult {
             )?;
         }
         Ok(())
+    }
+}
+
+impl Consistent for crate::harmonic::autonomous::LimitCycleResult {
+    fn consistent(&self) -> Result<(), String> {
+        match &self.curve {
+            Some(c) => c
+                .consistent()
+                .map_err(|e| e.replacen("at `", "at `curve.", 1)),
+            None => Ok(()),
+        }
     }
 }
 

@@ -38,6 +38,36 @@ pub enum RotorAnalysis {
     StabilityMap(StabilityMapSpec),
     /// `bearing_equilibrium`.
     BearingEquilibrium(EquilibriumSpec),
+    /// `limit_cycles`.
+    LimitCycles(LimitCycleSpec),
+}
+
+fn eight() -> usize {
+    8
+}
+
+/// Keys of `limit_cycles`: the oil-whirl cycles born at the first Hopf point of the film
+/// equilibrium branch in `speed`, by autonomous harmonic balance.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitCycleSpec {
+    /// [from, to] spin speed [rad/s], 0 < from < to: where the Hopf point is searched and
+    /// the cycles continued.
+    #[serde(deserialize_with = "super::fixed::exact")]
+    pub speed: [f64; 2],
+    /// Equilibrium speeds bracketing the Hopf point (default 31).
+    #[serde(default = "thirty_one")]
+    pub points: usize,
+    /// Harmonics H (default 8).
+    #[serde(default = "eight")]
+    pub harmonics: usize,
+    /// AFT samples per period (default 0: the HB default).
+    #[serde(default)]
+    pub samples: usize,
+    /// The plotted DOF (default: the first film's journal x).
+    pub response_dof: Option<usize>,
+    /// HB condensed on the films' DOFs (absent: when it pays).
+    pub condense: Option<bool>,
 }
 
 /// Keys of `bearing_equilibrium`.
@@ -85,6 +115,7 @@ impl RotorAnalysis {
             RotorAnalysis::Unbalance(_) => "unbalance_response",
             RotorAnalysis::StabilityMap(_) => "stability_map",
             RotorAnalysis::BearingEquilibrium(_) => "bearing_equilibrium",
+            RotorAnalysis::LimitCycles(_) => "limit_cycles",
         }
     }
 
@@ -101,6 +132,7 @@ impl RotorAnalysis {
             RotorAnalysis::Unbalance(u) => grid(u.speed, u.points),
             RotorAnalysis::StabilityMap(m) => grid(m.speed, m.points),
             RotorAnalysis::BearingEquilibrium(e) => grid(e.speed, e.points),
+            RotorAnalysis::LimitCycles(l) => grid(l.speed, l.points),
         }
     }
 }
@@ -228,6 +260,7 @@ fn film_speeds(src: &Source<'_>, i: usize, a: &RotorAnalysis) -> Result<(), Stud
         | RotorAnalysis::Stability(StabilitySpec { speed, .. })
         | RotorAnalysis::Unbalance(UnbalanceSpec { speed, .. })
         | RotorAnalysis::StabilityMap(StabilityMapSpec { speed, .. })
+        | RotorAnalysis::LimitCycles(LimitCycleSpec { speed, .. })
         | RotorAnalysis::BearingEquilibrium(EquilibriumSpec { speed, .. }) => {
             let k = usize::from(speed[1] < speed[0]);
             (path!["analysis", i, "speed", k].to_vec(), speed[k])
@@ -389,6 +422,32 @@ pub fn validate(
                 ));
             }
             count(src, i, "points", e.points, 1, 100_000)
+        }
+        RotorAnalysis::LimitCycles(l) => {
+            if !films {
+                return Err(src.at(
+                    &path!["analysis", i, "kind"],
+                    "limit cycles start at a Hopf point of a film equilibrium; expected a \
+                     `short_journal` in `[model] nonlinear`",
+                ));
+            }
+            speed_range(src, i, &l.speed)?;
+            count(src, i, "points", l.points, 2, 100_000)?;
+            count(src, i, "harmonics", l.harmonics, 1, 64)?;
+            if l.samples != 0 {
+                count(src, i, "samples", l.samples, 4 * l.harmonics + 1, 1 << 16)?;
+            }
+            if let Some(d) = l.response_dof {
+                count(
+                    src,
+                    i,
+                    "response_dof",
+                    d,
+                    0,
+                    rotor.nodes() * rotor.dofs_per_node() - 1,
+                )?;
+            }
+            Ok(())
         }
         RotorAnalysis::StabilityMap(m) => {
             if films {

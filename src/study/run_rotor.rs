@@ -125,6 +125,9 @@ pub fn run(
             }
             return bearing_equilibrium(&eq, out);
         }
+        if let RotorAnalysis::LimitCycles(l) = a {
+            return limit_cycles(d, &mut eq, l, out);
+        }
         speeds.truncate(eq.points.len());
         if !eq.points.is_empty() {
             rotor = rotor.with_bearings(linearised_bearings(d, &model.rotor, &eq));
@@ -138,7 +141,9 @@ pub fn run(
         }
     };
     match a {
-        RotorAnalysis::BearingEquilibrium(_) => unreachable!("validated: the rotor has films"),
+        RotorAnalysis::BearingEquilibrium(_) | RotorAnalysis::LimitCycles(_) => {
+            unreachable!("validated: the rotor has films")
+        }
         RotorAnalysis::Modal(m) => {
             let options = ModalOptions { modes: m.modes };
             let mut r = match (&model.loss_factors, speeds.is_empty()) {
@@ -315,6 +320,97 @@ fn bearing_equilibrium(
     Ok((r.status.clone(), events))
 }
 
+/// The oil-whirl cycles of `model` from the first Hopf point of the equilibria `eq` where
+/// the equilibrium loses stability: a CSV row per cycle (speed, whirl frequency and ratio,
+/// amplitude at the response DOF, stability), the JSON and the branch's plot; `start_failed`
+/// when the range holds no such Hopf point (the equilibria's own failure first).
+fn limit_cycles(
+    model: &crate::models::MechanicalModel,
+    eq: &mut EquilibriumResult,
+    l: &super::rotor_analyses::LimitCycleSpec,
+    out: &mut Staged,
+) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
+    use crate::harmonic::autonomous::{limit_cycles, LimitCycleResult};
+    use crate::system::SecondOrderSystem;
+    let hopf = crate::modal::oil_whirl::locate_hopf(model, eq).unwrap_or_default();
+    let onset = hopf.iter().position(|h| h.loses_stability);
+    let response_dof = l.response_dof.unwrap_or_else(|| {
+        model
+            .nonlinear()
+            .iter()
+            .find(|e| e.film().is_some())
+            .map_or(0, |e| e.dofs()[0])
+    });
+    // The free whirl under the constant loads alone (unbalances and harmonic loads drive
+    // the synchronous response of the other analyses).
+    let mut loads = model.loads().clone();
+    loads
+        .list
+        .retain(|l| matches!(l, crate::models::Load::Static(_)));
+    let free = model.clone().with_loads(loads, model.spin(0.0).speed);
+    let model = &free;
+    let found = onset.and_then(|k| {
+        // The equilibrium just below the Hopf speed starts the search.
+        let near = eq.points.iter().rev().find(|p| p.speed <= hopf[k].speed)?;
+        let opts = crate::harmonic::HarmonicOptions {
+            harmonics: l.harmonics,
+            samples: l.samples,
+            subharmonic: 1,
+            condense: l.condense,
+        };
+        limit_cycles(
+            model,
+            &opts,
+            &crate::continuation::ContinuationOptions::default(),
+            &hopf[k],
+            near,
+            (l.speed[0], l.speed[1]),
+            response_dof,
+            &mut crate::system::Silent,
+        )
+    });
+    let status = match (&found, eq.status.is_success()) {
+        (Some(c), _) => c.curve.status.clone(),
+        (None, false) => eq.status.clone(),
+        (None, true) => Status::StartFailed { residual: None },
+    };
+    let r = LimitCycleResult {
+        schema_version: crate::harmonic::response::SCHEMA_VERSION,
+        kind: "limit_cycles".into(),
+        status: status.clone(),
+        hopf: onset.map(|k| hopf[k].clone()),
+        criticality: found.as_ref().map(|c| c.criticality),
+        curve: found.map(|c| c.curve),
+    };
+    let mut s = String::from("speed,frequency,whirl_ratio,amplitude,stable\n");
+    for p in r.curve.iter().flat_map(|c| &c.points) {
+        let w = p.frequency.unwrap_or(f64::NAN);
+        s.push_str(&format!(
+            "{:.12e},{:.12e},{:.12e},{:.12e},{}\n",
+            p.parameter,
+            w,
+            w / p.parameter,
+            p.amplitude,
+            p.stable.map_or(String::new(), |b| u8::from(b).to_string())
+        ));
+    }
+    out.write("csv", s.as_bytes())?;
+    out.json(&r)?;
+    out.render(|p| crate::plot::limit_cycles(&r, p))?;
+    let mut events: Vec<SummaryEvent> = r
+        .hopf
+        .iter()
+        .map(|h| SummaryEvent {
+            kind: "hopf".into(),
+            parameter: h.speed,
+            amplitude: 0.0,
+            omega: Some(h.frequency),
+        })
+        .collect();
+    events.extend(r.curve.iter().flat_map(|c| c.events.iter().map(Into::into)));
+    Ok((status, events))
+}
+
 /// Re-renders a saved rotordynamic result of `kind` into `out`; `None` when the kind is not
 /// one of them.
 pub(super) fn replot(
@@ -333,6 +429,8 @@ pub(super) fn replot(
         }
         "critical_speeds" => parse::<CriticalSpeedsResult>(value)
             .map(|r| out.render(|p| crate::plot::campbell(&r.campbell, p))),
+        "limit_cycles" => parse::<crate::harmonic::autonomous::LimitCycleResult>(value)
+            .map(|r| out.render(|p| crate::plot::limit_cycles(&r, p))),
         "bearing_equilibrium" => parse::<EquilibriumResult>(value)
             .map(|r| out.render(|p| crate::plot::bearing_equilibrium(&r, p))),
         "stability_map" => parse::<crate::modal::StabilityMapResult>(value)

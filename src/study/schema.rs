@@ -506,7 +506,7 @@ const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `bifurcation_
 `time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `waterfall`, `lyapunov`, \
 `shooting`, \
 `period_doubling_cascade`, `modal`, `campbell`, `critical_speeds`, `stability`, \
-`unbalance_response`, `stability_map`, `bearing_equilibrium`";
+`unbalance_response`, `stability_map`, `bearing_equilibrium`, `limit_cycles`";
 
 /// The rotordynamic kinds (sharing only `name`), or `None` for other kinds.
 fn parse_rotor_analysis(
@@ -523,6 +523,7 @@ fn parse_rotor_analysis(
         "unbalance_response",
         "stability_map",
         "bearing_equilibrium",
+        "limit_cycles",
     ];
     if !rotor.contains(&t.kind.as_str()) {
         return Ok(None);
@@ -537,6 +538,7 @@ fn parse_rotor_analysis(
         "stability" => R::Stability(deserialize(src, rest, path)?),
         "stability_map" => R::StabilityMap(deserialize(src, rest, path)?),
         "bearing_equilibrium" => R::BearingEquilibrium(deserialize(src, rest, path)?),
+        "limit_cycles" => R::LimitCycles(deserialize(src, rest, path)?),
         _ => R::Unbalance(deserialize(src, rest, path)?),
     };
     Ok(Some(AnalysisSpec {
