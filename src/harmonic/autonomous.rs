@@ -206,9 +206,9 @@ pub struct LimitCycles {
 
 /// Continues the limit cycles of `model` born at the Hopf point `hopf` (speed [rad/s], whirl
 /// frequency ν [rad/s], `loses_stability` with rising speed) of its equilibrium branch, whose
-/// equilibrium near it is `near`, by autonomous harmonic balance in the speed towards `to`
-/// on the side the cycles are born (the other bound of `range` when they are born below the
-/// Hopf speed). `None` when the model is harmonically excited (the orbits are free: only
+/// equilibrium near it is `near`, by autonomous harmonic balance in the speed within `range`,
+/// first towards the bound on the side the cycles are born (a subcritical branch that turns
+/// at a fold goes on to the other). `None` when the model is harmonically excited (the orbits are free: only
 /// constant loads), or no equilibrium, critical mode or first cycle is found.
 #[allow(clippy::too_many_arguments)]
 pub fn limit_cycles<S: SecondOrderSystem + Clone>(
@@ -297,8 +297,10 @@ pub fn limit_cycles<S: SecondOrderSystem + Clone>(
             50.0 * a
         };
     }
-    let mut branch =
-        crate::continuation::Palc::new(&mut auto, opts, p1, to, "speed", observer).run(x1);
+    let (lo, hi) = (range.0.min(range.1), range.0.max(range.1));
+    let mut branch = crate::continuation::Palc::new(&mut auto, opts, p1, to, "speed", observer)
+        .with_bounds(lo, hi)
+        .run(x1);
     let frequencies: Vec<f64> = branch
         .points
         .iter_mut()

@@ -188,6 +188,8 @@ pub struct Palc<'a, R: Residual + ?Sized> {
     n: usize,
     p_start: f64,
     p_end: f64,
+    /// The parameter range the branch may use (default: between start and end).
+    bounds: (f64, f64),
     w: Vec<f64>,
     scale: Vec<f64>,
     ds: f64,
@@ -216,8 +218,17 @@ pub enum StepOutcome {
 }
 
 impl<'a, R: Residual + ?Sized> Palc<'a, R> {
+    /// With the branch free to use [lo, hi] ⊇ [start, end] (a branch started inside a range
+    /// that turns at a fold and comes back past its start, as limit cycles from a subcritical
+    /// Hopf point do, goes on to the range's other end).
+    pub fn with_bounds(mut self, lo: f64, hi: f64) -> Self {
+        let (a, b) = (self.p_start.min(self.p_end), self.p_start.max(self.p_end));
+        self.bounds = (lo.min(a), hi.max(b));
+        self
+    }
+
     /// Continuation of `r` from the guess `u0` at `p_start` towards `p_end`; the branch stops
-    /// when it leaves [min(p_start, p_end), max(p_start, p_end)].
+    /// when it leaves [min(p_start, p_end), max(p_start, p_end)] (or [`Palc::with_bounds`]).
     pub fn new(
         r: &'a mut R,
         opts: ContinuationOptions,
@@ -231,6 +242,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             n,
             p_start,
             p_end,
+            bounds: (p_start.min(p_end), p_start.max(p_end)),
             w: vec![1.0; n + 1],
             scale: vec![1.0; n + 1],
             ds: opts.step,
@@ -531,7 +543,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 steps: self.branch.stats.steps,
             });
         }
-        let (lo, hi) = (self.p_start.min(self.p_end), self.p_start.max(self.p_end));
+        let (lo, hi) = self.bounds;
         loop {
             if crate::system::interrupt::requested() {
                 return self.finish(Status::Interrupted { at: base.y[n] });
