@@ -20,7 +20,7 @@ use crate::fe::rotor::Dof;
 use crate::fe::{Bearing, Coefficient, Rotor};
 use crate::linalg::Lu;
 use crate::models::MechanicalModel;
-use crate::system::{Context, Film, ParamId, SecondOrderSystem, Status};
+use crate::system::{Context, ElementScratch, Film, ParamId, SecondOrderSystem, Status};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -263,6 +263,9 @@ struct Solver {
     lu: Lu,
     r: Vec<f64>,
     load: Vec<f64>,
+    /// q̇ = 0 at every DOF.
+    zero: Vec<f64>,
+    elements: ElementScratch,
     scale: f64,
 }
 
@@ -279,6 +282,8 @@ impl Solver {
             lu: Lu::new(n),
             r: vec![0.0; n],
             load: vec![0.0; n],
+            zero: vec![0.0; n],
+            elements: ElementScratch::for_elements(m.nonlinear()),
             scale: if scale.is_finite() { scale } else { 1.0 },
         }
     }
@@ -336,19 +341,9 @@ impl Solver {
             }
         }
         let ctx = Context::of(m, 0.0, 0.0);
-        let width = m
-            .nonlinear()
-            .iter()
-            .map(|e| e.dofs().len())
-            .max()
-            .unwrap_or(0);
-        let mut local = vec![0.0; width];
-        let zero = vec![0.0; width];
-        let mut f = vec![0.0; width];
-        let (mut kq, mut cq) = (vec![0.0; width * width], vec![0.0; width * width]);
         for _ in 0..MAX_ITERATIONS {
             *iterations += 1;
-            // r = K q + Σ f_e − λ f₀; J = K + Σ ∂f_e/∂q.
+            // r = K q + Σ f_e − λ f₀; J = K + Σ ∂f_e/∂q (at rest: q̇ = 0).
             let k = m.stiffness();
             for i in 0..n {
                 let mut s = -self.load[i];
@@ -357,33 +352,15 @@ impl Solver {
                 }
                 self.r[i] = s;
             }
-            {
-                let mut jac = self.lu.storage_mut();
-                jac.copy_from(k);
-                for e in m.nonlinear() {
-                    let dofs = e.dofs();
-                    let l = dofs.len();
-                    for (a, &d) in dofs.iter().enumerate() {
-                        local[a] = q[d];
-                    }
-                    f[..l].iter_mut().for_each(|v| *v = 0.0);
-                    kq[..l * l].iter_mut().for_each(|v| *v = 0.0);
-                    e.add_force(&ctx, &local[..l], &zero[..l], &mut f[..l]);
-                    e.add_jacobian(
-                        &ctx,
-                        &local[..l],
-                        &zero[..l],
-                        &mut kq[..l * l],
-                        &mut cq[..l * l],
-                    );
-                    for (a, &da) in dofs.iter().enumerate() {
-                        self.r[da] += f[a];
-                        for (b, &db) in dofs.iter().enumerate() {
-                            jac[(da, db)] += kq[a * l + b];
-                        }
-                    }
-                }
-            }
+            let zero = &self.zero;
+            self.elements
+                .add_forces(m.nonlinear(), &ctx, q, zero, &mut self.r);
+            let mut jac = self.lu.storage_mut();
+            jac.copy_from(k);
+            self.elements
+                .add_jacobians(m.nonlinear(), &ctx, q, zero, |i, j, kq, _| {
+                    jac[(i, j)] += kq
+                });
             if !self.r.iter().all(|v| v.is_finite()) {
                 return false;
             }

@@ -14,7 +14,7 @@
 
 use super::equilibrium::{EquilibriumPoint, EquilibriumResult};
 use crate::linalg::C64;
-use crate::system::{Context, ParamId, SecondOrderSystem};
+use crate::system::{Context, ElementScratch, ParamId, SecondOrderSystem};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
@@ -135,19 +135,16 @@ fn state_matrix<S: SecondOrderSystem + ?Sized>(m: &S, q: &[f64]) -> Mat<f64> {
     let n = m.ndof();
     let (mut k, mut c) = (m.stiffness().clone(), m.damping().clone());
     let ctx = Context::of(m, 0.0, 0.0);
-    for e in m.nonlinear() {
-        let dofs = e.dofs();
-        let l = dofs.len();
-        let local: Vec<f64> = dofs.iter().map(|&d| q[d]).collect();
-        let (mut kq, mut cq) = (vec![0.0; l * l], vec![0.0; l * l]);
-        e.add_jacobian(&ctx, &local, &vec![0.0; l], &mut kq, &mut cq);
-        for (a, &da) in dofs.iter().enumerate() {
-            for (b, &db) in dofs.iter().enumerate() {
-                k[(da, db)] += kq[a * l + b];
-                c[(da, db)] += cq[a * l + b];
-            }
-        }
-    }
+    ElementScratch::for_elements(m.nonlinear()).add_jacobians(
+        m.nonlinear(),
+        &ctx,
+        q,
+        &vec![0.0; n],
+        |i, j, kq, cq| {
+            k[(i, j)] += kq;
+            c[(i, j)] += cq;
+        },
+    );
     let lu = m.mass().partial_piv_lu();
     let mk = lu.solve(&k);
     let mc = lu.solve(&c);

@@ -271,6 +271,16 @@ pub fn run(
 const EQUILIBRIUM_HEADER: &str = "speed,element,eccentricity_ratio,attitude_angle,sommerfeld,\
 kxx,kxy,kyx,kyy,cxx,cxy,cyx,cyy,journal_x,journal_y,load_x,load_y,growth,whirl_frequency\n";
 
+/// A Hopf point as a summary event: the speed, and the whirl frequency as `omega`.
+fn hopf_event(h: &crate::modal::oil_whirl::HopfPoint) -> SummaryEvent {
+    SummaryEvent {
+        kind: "hopf".into(),
+        parameter: h.speed,
+        amplitude: 0.0,
+        omega: Some(h.frequency),
+    }
+}
+
 /// Writes a bearing-equilibrium sweep: a CSV row per film and speed (`sommerfeld` empty for
 /// a film carrying no load or a damper; the rotor's growth and whirl frequency repeated on
 /// each film's row), the JSON and the plot; its Hopf points are the summary's events.
@@ -307,16 +317,7 @@ fn bearing_equilibrium(
     out.write("csv", s.as_bytes())?;
     out.json(r)?;
     out.render(|p| crate::plot::bearing_equilibrium(r, p))?;
-    let events = r
-        .hopf
-        .iter()
-        .map(|h| SummaryEvent {
-            kind: "hopf".into(),
-            parameter: h.speed,
-            amplitude: 0.0,
-            omega: Some(h.frequency),
-        })
-        .collect();
+    let events = r.hopf.iter().map(hopf_event).collect();
     Ok((r.status.clone(), events))
 }
 
@@ -397,16 +398,7 @@ fn limit_cycles(
     out.write("csv", s.as_bytes())?;
     out.json(&r)?;
     out.render(|p| crate::plot::limit_cycles(&r, p))?;
-    let mut events: Vec<SummaryEvent> = r
-        .hopf
-        .iter()
-        .map(|h| SummaryEvent {
-            kind: "hopf".into(),
-            parameter: h.speed,
-            amplitude: 0.0,
-            omega: Some(h.frequency),
-        })
-        .collect();
+    let mut events: Vec<SummaryEvent> = r.hopf.iter().map(hopf_event).collect();
     events.extend(r.curve.iter().flat_map(|c| c.events.iter().map(Into::into)));
     Ok((status, events))
 }
