@@ -1292,3 +1292,85 @@ samples = 500
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["analyses"][0]["status"], "bearing_contact");
 }
+
+/// Oil whip in the Jeffcott study's run-up (studies/jeffcott_journal_bearings.toml,
+/// `run_up_waterfall`: Newmark at 50 µs, 700 → 2000 rad/s in 6.5 s, the disk's x). The
+/// subsynchronous peak of each slice (Hann window, bins 24 rad/s wide, refined by a parabola
+/// through the log amplitudes) is first the oil whirl at half the speed (ratio 0.5 ± 0.02 at
+/// 1250–1300 rad/s), then past twice the first critical speed it stays at that critical while
+/// the speed goes on (Muszynska, *Rotordynamics*, 2005, §4.3; Childs, *Turbomachinery
+/// Rotordynamics*, 1993, §4.6): over 1600–2000 rad/s it moves by less than 0.3 % (measured
+/// 0.2 %) while the ratio falls below 0.42, and it lies within 1.5 % (measured 0.6 %) of
+/// Rayleigh's estimate of the first critical of the shaft on rigid supports,
+/// √(48EI/L³ / (m_disk + 17/35 m_shaft)) = 674.9 rad/s (Euler–Bernoulli, static deflection
+/// shape: an upper bound, a little above the FE rotor's 670.8 rad/s at low speed, where the
+/// films are stiff; the films in whip are stiff too, the journals near their walls).
+#[test]
+fn oil_whirl_turns_into_whip_at_the_first_critical_speed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args([
+            "run",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/studies/jeffcott_journal_bearings.toml"
+            ),
+        ])
+        .args(["--only", "run_up_waterfall", "--out"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let w: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("run_up_waterfall.json")).unwrap(),
+    )
+    .unwrap();
+    let floats = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let f = floats(&w["frequency"]);
+    let df = f[1] - f[0];
+    let peaks: Vec<(f64, f64)> = floats(&w["speed"])
+        .into_iter()
+        .zip(w["amplitude"].as_array().unwrap())
+        .map(|(s, a)| {
+            let a = floats(a);
+            let k = (1..f.len() - 1)
+                .filter(|&i| f[i] > 100.0 && f[i] < 0.8 * s)
+                .max_by(|&i, &j| a[i].total_cmp(&a[j]))
+                .unwrap();
+            let (y0, y1, y2) = (a[k - 1].ln(), a[k].ln(), a[k + 1].ln());
+            (s, f[k] + 0.5 * df * (y0 - y2) / (y0 - 2.0 * y1 + y2))
+        })
+        .collect();
+    for &(s, p) in peaks.iter().filter(|(s, _)| (1250.0..1300.0).contains(s)) {
+        assert!((p / s - 0.5).abs() < 0.02, "whirl at {s} rad/s: {p} rad/s");
+    }
+    let whip: Vec<(f64, f64)> = peaks.into_iter().filter(|(s, _)| *s >= 1600.0).collect();
+    assert!(whip.len() >= 6, "{whip:?}");
+    let (lo, hi) = whip.iter().fold((f64::MAX, f64::MIN), |(a, b), (_, p)| {
+        (a.min(*p), b.max(*p))
+    });
+    assert!(hi / lo - 1.0 < 3e-3, "whip frequency drifts: {whip:?}");
+    assert!(whip.iter().all(|(s, p)| p / s < 0.42), "{whip:?}");
+    // Rayleigh: E = 210 GPa, d = 40 mm, L = 0.6 m, steel 7850 kg/m³, disk 10 kg.
+    let ei = 2.1e11 * std::f64::consts::PI * 0.04f64.powi(4) / 64.0;
+    let shaft = 7850.0 * std::f64::consts::PI * 0.02f64.powi(2) * 0.6;
+    let rayleigh = (48.0 * ei / 0.6f64.powi(3) / (10.0 + 17.0 / 35.0 * shaft)).sqrt();
+    assert!((rayleigh - 674.9).abs() < 0.1, "{rayleigh}");
+    for (s, p) in &whip {
+        assert!(
+            (p / rayleigh - 1.0).abs() < 0.015,
+            "whip at {s} rad/s: {p} vs {rayleigh}"
+        );
+    }
+}

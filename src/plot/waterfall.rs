@@ -24,7 +24,14 @@ impl Figure for WaterfallFigure<'_> {
             .copied()
             .filter(|f| f.is_finite())
             .fold(0.0, f64::max);
-        // Show up to 3 × the highest speed (or the Nyquist limit, if lower).
+        // Show up to 1.5 × the highest tracked order (at least 1X) of the highest speed, or
+        // the Nyquist limit if lower: 3 × for the default orders 0.5, 1, 2.
+        let top_order = w
+            .orders
+            .iter()
+            .copied()
+            .filter(|n| n.is_finite())
+            .fold(1.0, f64::max);
         let top_speed = w
             .speed
             .iter()
@@ -32,7 +39,7 @@ impl Figure for WaterfallFigure<'_> {
             .filter(|v| v.is_finite())
             .fold(0.0, f64::max);
         let xmax = if top_speed > 0.0 {
-            (3.0 * top_speed).min(fmax)
+            (1.5 * top_order * top_speed).min(fmax)
         } else {
             fmax
         }
