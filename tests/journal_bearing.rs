@@ -1374,3 +1374,152 @@ fn oil_whirl_turns_into_whip_at_the_first_critical_speed() {
         );
     }
 }
+
+/// The Jeffcott FE rotor of studies/jeffcott_journal_bearings.toml under its weight alone
+/// (the unbalance dropped): its free oil-whirl cycles.
+fn jeffcott_free() -> MechanicalModel {
+    use whirl::system::SecondOrderSystem;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/jeffcott_journal_bearings.toml"
+    );
+    let m = whirl::study::load(std::path::Path::new(path))
+        .unwrap()
+        .model
+        .matrix()
+        .unwrap()
+        .clone();
+    let mut loads = m.loads().clone();
+    loads.list.retain(|l| matches!(l, Load::Static(_)));
+    let speed = m.spin(0.0).speed;
+    m.with_loads(loads, speed)
+}
+
+/// A stiff FE rotor's whirl cycle by an independent method: shooting on the HHT-α map
+/// (α = −0.05) with its exact discrete derivative (whirl::time::NewmarkShooting), from the HB
+/// cycle (H = 12) of the Jeffcott rotor at the stable point nearest 1000 rad/s, started where
+/// the journal's x peaks. The map's period error is (ωh)²/12 = 1.3e-5 at N = 512 steps and
+/// falls as 1/N²; HB's truncation at H = 12 is far smaller. Asserted: the period within 2e-5
+/// of 2π/ω (measured 1.27e-5), 4× closer at N = 1024 (measured 4.0: second order); the
+/// journal's peak |x| within 1e-5 (measured 2.8e-6, then 7e-7); the Floquet multipliers: the
+/// three largest moduli those of Hill's method to 1e-5 (measured 1e-6), the next pair to 2e-3
+/// (measured 7e-4: a mode near 2600 rad/s, 5ω, resolved less well by both), all inside the
+/// unit circle. (At H = 6 Hill misplaces that mode at |μ| = 0.98: its period is too short
+/// for six harmonics.)
+#[test]
+fn stiff_rotor_whirl_cycles_by_newmark_shooting_match_harmonic_balance() {
+    use whirl::continuation::newton::{self, NewtonOptions};
+    use whirl::system::{ParamId, Residual, SecondOrderSystem, Stats};
+    let model = jeffcott_free();
+    let speeds: Vec<f64> = (0..31).map(|k| 800.0 + 10.0 * k as f64).collect();
+    let mut branch = equilibria(&model, &speeds);
+    let hopf = whirl::modal::oil_whirl::locate_hopf(&model, &mut branch).unwrap();
+    let k = hopf.iter().position(|h| h.loses_stability).unwrap();
+    let near = branch
+        .points
+        .iter()
+        .rev()
+        .find(|p| p.speed <= hopf[k].speed)
+        .unwrap();
+    let opts = whirl::harmonic::HarmonicOptions {
+        harmonics: 12,
+        samples: 128,
+        subharmonic: 1,
+        condense: Some(true),
+    };
+    let lc = whirl::harmonic::autonomous::limit_cycles(
+        &model,
+        &opts,
+        &whirl::continuation::ContinuationOptions::default(),
+        &hopf[k],
+        near,
+        (800.0, 1100.0),
+        0,
+        &mut whirl::system::Silent,
+    )
+    .unwrap();
+    let p = lc
+        .curve
+        .points
+        .iter()
+        .filter(|p| p.stable == Some(true))
+        .min_by(|a, b| {
+            (a.parameter - 1000.0)
+                .abs()
+                .total_cmp(&(b.parameter - 1000.0).abs())
+        })
+        .unwrap()
+        .clone();
+    let n = model.ndof();
+    let w = p.frequency.unwrap();
+    let period = std::f64::consts::TAU / w;
+    let c0: Vec<f64> = (0..p.coefficients.len() / n)
+        .map(|b| p.coefficients[b * n])
+        .collect();
+    let theta = whirl::harmonic::measure::peak(&c0).0;
+    let x0 = whirl::harmonic::measure::state_at(&p.coefficients, n, w, theta);
+    let mut hill: Vec<f64> = p.multipliers.iter().map(|z| z[0].hypot(z[1])).collect();
+    hill.sort_by(|a, b| b.total_cmp(a));
+    let mut errors = Vec::new();
+    for steps in [512, 1024] {
+        let mut sh = whirl::time::NewmarkShooting::new(
+            model.clone(),
+            &ParamId("speed".into()),
+            steps,
+            0,
+            period,
+            4e-5,
+        )
+        .unwrap();
+        let mut u = sh.unknowns(&x0, period);
+        let rep = newton::solve(
+            &mut sh,
+            &mut u,
+            p.parameter,
+            &NewtonOptions {
+                tolerance: 1e-10,
+                max_iterations: 30,
+                scale: 4e-5,
+            },
+            &mut Stats::default(),
+        );
+        assert!(rep.converged, "{rep:?} {:?}", sh.last_status);
+        let e = sh.period(&u) / period - 1.0;
+        errors.push(e);
+        let amp = sh.peak_amplitudes(&u, p.parameter).unwrap()[0];
+        assert!(
+            (amp / p.amplitude - 1.0).abs() < 1e-5,
+            "N {steps}: peak {amp} vs {}",
+            p.amplitude
+        );
+        let mut mu: Vec<f64> = sh
+            .floquet_multipliers(&u, p.parameter)
+            .unwrap()
+            .iter()
+            .map(|z| z.norm())
+            .collect();
+        mu.sort_by(|a, b| b.total_cmp(a));
+        assert!(mu[0] < 1.0, "{mu:?}");
+        for (k, tol) in [
+            (0, 1e-5),
+            (1, 1e-5),
+            (2, 1e-5),
+            (3, 2e-3),
+            (4, 2e-3),
+            (5, 1e-5),
+        ] {
+            assert!(
+                (mu[k] - hill[k]).abs() < tol,
+                "N {steps}: |μ| {:?} vs Hill {:?}",
+                &mu[..6],
+                &hill[..6]
+            );
+        }
+    }
+    assert!(errors[0].abs() < 2e-5, "period error {errors:?}");
+    let order = (errors[0] / errors[1]).log2();
+    assert!(
+        (order - 2.0).abs() < 0.2,
+        "period error {errors:?}: order {order}"
+    );
+}

@@ -30,9 +30,14 @@ fn eval_rotated(coef: &[f64], s1: f64, c1: f64) -> (f64, f64, f64) {
 /// refined by Newton's method on q'(θ) = 0 around the best sample (converges to machine
 /// precision for smooth q, so the event amplitudes are not limited by the AFT sampling).
 pub fn peak_amplitude(coef: &[f64]) -> f64 {
+    peak(coef).1
+}
+
+/// The angle θ ∈ [0, 2π) of the maximum of |q(θ)| and that maximum, as [`peak_amplitude`].
+pub fn peak(coef: &[f64]) -> (f64, f64) {
     let h = (coef.len() - 1) / 2;
     if h == 0 {
-        return coef[0].abs();
+        return (0.0, coef[0].abs());
     }
     let m = 16 * (h + 1);
     let dt = 2.0 * PI / m as f64;
@@ -61,11 +66,28 @@ pub fn peak_amplitude(coef: &[f64]) -> f64 {
         }
     }
     let refined = eval(coef, t).0.abs();
-    if (t - best_t).abs() <= 1.5 * dt {
-        best.max(refined)
+    if (t - best_t).abs() <= 1.5 * dt && refined >= best {
+        (t.rem_euclid(2.0 * PI), refined)
     } else {
-        best
+        (best_t, best)
     }
+}
+
+/// The state x = [q; q̇] at θ = ω t of an HB solution with `n` DOFs (blocks c₀, c₁, s₁, …
+/// of n each) and base frequency ω [rad/s].
+pub fn state_at(coef: &[f64], n: usize, omega: f64, theta: f64) -> Vec<f64> {
+    let nb = coef.len() / n;
+    let mut x = vec![0.0; 2 * n];
+    let mut c: Vec<f64> = vec![0.0; nb];
+    for d in 0..n {
+        for (b, v) in c.iter_mut().enumerate() {
+            *v = coef[b * n + d];
+        }
+        let (q, dq, _) = eval(&c, theta);
+        x[d] = q;
+        x[n + d] = omega * dq;
+    }
+    x
 }
 
 /// Amplitude of harmonic k: √(c_k² + s_k²) (k = 0: |c₀|).

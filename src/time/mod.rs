@@ -45,6 +45,7 @@
 mod dopri5;
 pub mod lyapunov;
 mod newmark;
+mod newmark_shooting;
 pub mod section;
 mod shooting;
 mod state_space;
@@ -54,6 +55,7 @@ mod variational;
 pub use dopri5::Dopri5;
 pub use lyapunov::{largest_lyapunov, LyapunovResult};
 pub use newmark::{Newmark, NewmarkOptions};
+pub use newmark_shooting::NewmarkShooting;
 pub use section::{hyperplane_crossings, stroboscopic, Crossing, Hyperplane};
 pub use shooting::{
     period_doubling_cascade, Cascade, CascadeOptions, DoublingPoint, Shooting, ShootingOptions,
