@@ -1523,3 +1523,101 @@ fn stiff_rotor_whirl_cycles_by_newmark_shooting_match_harmonic_balance() {
         "period error {errors:?}: order {order}"
     );
 }
+
+/// The Jeffcott study's oil-whirl cycles (studies/jeffcott_journal_bearings.toml,
+/// `whirl_cycles`) by its two methods: autonomous HB (H = 6) and, from the same study file,
+/// shooting on the HHT-α map (N = 128 steps a period, whose period error is
+/// (ωh)²/12 = 2.0e-4). Both find the subcritical branch's one fold, at the same speed to
+/// 3e-4 (measured 1.2e-4), unstable before it and stable after; on the stable part past
+/// 960 rad/s the shooting amplitudes are HB's (interpolated between its points) to 2e-3
+/// (measured 7e-4: HB's truncation and interpolation) and the whirl frequencies to 3e-4
+/// (measured 2.1e-4, the map's period error).
+#[test]
+fn study_whirl_cycles_by_shooting_trace_the_harmonic_balance_branch() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args([
+            "run",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/studies/jeffcott_journal_bearings.toml"
+            ),
+        ])
+        .args(["--only", "whirl_cycles", "--out"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("whirl_cycles.json")).unwrap(),
+    )
+    .unwrap();
+    // (speed, amplitude, frequency, stable) per point, and the fold speeds.
+    type Cycles = (Vec<(f64, f64, f64, bool)>, Vec<f64>);
+    let branch = |key: &str| -> Cycles {
+        let c = &r[key];
+        assert_eq!(c["status"]["kind"], "success", "{key}");
+        let points = c["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                (
+                    p["parameter"].as_f64().unwrap(),
+                    p["amplitude"].as_f64().unwrap(),
+                    p["frequency"].as_f64().unwrap(),
+                    p["stable"].as_bool().unwrap(),
+                )
+            })
+            .collect();
+        let folds = c["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["kind"] == "fold")
+            .map(|e| e["parameter"].as_f64().unwrap())
+            .collect();
+        (points, folds)
+    };
+    let (hb, hb_folds) = branch("curve");
+    let (sh, sh_folds) = branch("shooting");
+    assert_eq!(
+        (hb_folds.len(), sh_folds.len()),
+        (1, 1),
+        "{hb_folds:?} {sh_folds:?}"
+    );
+    assert!(
+        (sh_folds[0] / hb_folds[0] - 1.0).abs() < 3e-4,
+        "folds {sh_folds:?} vs {hb_folds:?}"
+    );
+    for b in [&hb, &sh] {
+        let k = b.iter().position(|p| p.3).unwrap();
+        assert!(b[..k].iter().all(|p| !p.3) && b[k..].iter().all(|p| p.3));
+        assert!((b[k].0 / hb_folds[0] - 1.0).abs() < 1e-2);
+    }
+    let stable: Vec<_> = hb.iter().filter(|p| p.3).collect();
+    let mut compared = 0;
+    for &(s, a, f, _) in sh.iter().filter(|p| p.3 && p.0 >= 960.0) {
+        let Some(k) = stable.windows(2).position(|w| w[0].0 <= s && s < w[1].0) else {
+            continue;
+        };
+        let (p, q) = (stable[k], stable[k + 1]);
+        let t = (s - p.0) / (q.0 - p.0);
+        let (ah, fh) = (p.1 + t * (q.1 - p.1), p.2 + t * (q.2 - p.2));
+        assert!(
+            (a / ah - 1.0).abs() < 2e-3,
+            "{s} rad/s: amplitude {a} vs HB {ah}"
+        );
+        assert!(
+            (f / fh - 1.0).abs() < 3e-4,
+            "{s} rad/s: frequency {f} vs HB {fh}"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 20, "{compared} points compared");
+}

@@ -370,4 +370,8 @@ pub struct LimitCycleResult {
     pub criticality: Option<Criticality>,
     /// The cycles (each point's `frequency` the whirl frequency ω [rad/s]).
     pub curve: Option<super::response::ResponseCurve>,
+    /// The same cycles by shooting on the HHT-α map, when asked for (`kind` `shooting`,
+    /// each point's `frequency` 2π/T, `coefficients` the unknowns [q₀; v₀/ν_r; τ]).
+    #[serde(default)]
+    pub shooting: Option<super::response::ResponseCurve>,
 }

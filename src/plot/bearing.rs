@@ -161,9 +161,20 @@ pub fn limit_cycles(
     result: &crate::harmonic::autonomous::LimitCycleResult,
     path: &Path,
 ) -> Result<(), PlotError> {
-    match &result.curve {
-        Some(c) => super::response_curve(c, path),
-        None => style::render(&NoCycles, path),
+    match (&result.curve, &result.shooting) {
+        (Some(c), Some(s)) => {
+            let marks = super::Marks {
+                label: "shooting",
+                points: s
+                    .points
+                    .iter()
+                    .map(|p| (p.parameter, p.amplitude, p.stable))
+                    .collect(),
+            };
+            super::response_curve_marked(c, &marks, path)
+        }
+        (Some(c), None) => super::response_curve(c, path),
+        (None, _) => style::render(&NoCycles, path),
     }
 }
 

@@ -8,7 +8,7 @@ mod time;
 mod waterfall;
 
 pub use bearing::{bearing_equilibrium, limit_cycles};
-pub use response::{fold_curve, response_curve};
+pub use response::{fold_curve, response_curve, response_curve_marked, Marks};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};
 pub use waterfall::waterfall;

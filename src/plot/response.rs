@@ -11,8 +11,29 @@ use std::path::Path;
 /// Draws a response curve to `path` (`.svg` or `.png`): stable parts solid, unstable parts
 /// dashed, events marked by kind.
 pub fn response_curve(curve: &ResponseCurve, path: &Path) -> Result<(), PlotError> {
-    style::render(&ResponseFigure(curve), path)
+    style::render(&ResponseFigure(curve, None), path)
 }
+
+/// Another method's solutions of the same branch, drawn as markers over a response curve:
+/// hollow circles where stable, crosses where unstable.
+pub struct Marks<'m> {
+    /// Legend label of the stable markers (the unstable ones get "… (unstable)").
+    pub label: &'m str,
+    /// (parameter, amplitude, stable).
+    pub points: Vec<(f64, f64, Option<bool>)>,
+}
+
+/// [`response_curve`] with `marks` drawn over it.
+pub fn response_curve_marked(
+    curve: &ResponseCurve,
+    marks: &Marks<'_>,
+    path: &Path,
+) -> Result<(), PlotError> {
+    style::render(&ResponseFigure(curve, Some(marks)), path)
+}
+
+/// Color of [`Marks`].
+const MARKS: RGBColor = RGBColor(200, 50, 40);
 
 /// Draws a fold curve in the (ω, parameter) plane to `path` (`.svg` or `.png`), cusps marked.
 pub fn fold_curve(curve: &FoldCurve, path: &Path) -> Result<(), PlotError> {
@@ -117,7 +138,7 @@ fn shapes<'s>(
     lines.cloned().chain(points.map(|p| vec![p])).collect()
 }
 
-struct ResponseFigure<'c>(&'c ResponseCurve);
+struct ResponseFigure<'c>(&'c ResponseCurve, Option<&'c Marks<'c>>);
 
 impl Figure for ResponseFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
@@ -129,9 +150,18 @@ impl Figure for ResponseFigure<'_> {
                 .iter()
                 .map(|e| (e.kind.as_str(), e.parameter, e.amplitude)),
         );
+        let marks: Vec<((f64, f64), bool)> = self
+            .1
+            .iter()
+            .flat_map(|m| &m.points)
+            .filter_map(|&(x, y, s)| Some((style::finite(x, y)?, s != Some(false))))
+            .collect();
         let shapes = shapes(
             runs.iter().map(|r| &r.points),
-            lone.iter().chain(events.iter().flat_map(|g| &g.1)).copied(),
+            lone.iter()
+                .chain(events.iter().flat_map(|g| &g.1))
+                .copied()
+                .chain(marks.iter().map(|m| m.0)),
         );
         let data: Vec<(f64, f64)> = shapes.iter().flatten().copied().collect();
         let (x, y) = ranges(&data);
@@ -192,6 +222,40 @@ impl Figure for ResponseFigure<'_> {
                     .map(|&p| Circle::new(p, 3, style::CURVE.filled())),
             )
             .msg()?;
+        if let Some(m) = self.1 {
+            for stable in [true, false] {
+                let at: Vec<(f64, f64)> = marks
+                    .iter()
+                    .filter(|p| p.1 == stable)
+                    .map(|p| p.0)
+                    .collect();
+                if at.is_empty() {
+                    continue;
+                }
+                let style = MARKS.stroke_width(1);
+                let anno = if stable {
+                    chart
+                        .draw_series(at.iter().map(|&p| Circle::new(p, 4, style)))
+                        .msg()?
+                } else {
+                    chart
+                        .draw_series(at.iter().map(|&p| Cross::new(p, 4, style)))
+                        .msg()?
+                };
+                let label = if stable {
+                    m.label.to_string()
+                } else {
+                    format!("{} (unstable)", m.label)
+                };
+                let anno = anno.label(label.as_str());
+                if stable {
+                    anno.legend(move |p| Circle::new(p, 4, style));
+                } else {
+                    anno.legend(move |p| Cross::new(p, 4, style));
+                }
+                labels.push(label);
+            }
+        }
         draw_events(&mut chart, &events, &mut labels)?;
         style::legend(&mut chart, &shapes, &labels)
     }

@@ -68,6 +68,9 @@ pub struct LimitCycleSpec {
     pub response_dof: Option<usize>,
     /// HB condensed on the films' DOFs (absent: when it pays).
     pub condense: Option<bool>,
+    /// Also trace the branch by shooting on the HHT-α map with this many steps per period
+    /// (≥ 64; absent: HB only), from the HB branch's second cycle.
+    pub shooting_steps: Option<usize>,
 }
 
 /// Keys of `bearing_equilibrium`.
@@ -447,6 +450,9 @@ pub fn validate(
                     0,
                     rotor.nodes() * rotor.dofs_per_node() - 1,
                 )?;
+            }
+            if let Some(n) = l.shooting_steps {
+                count(src, i, "shooting_steps", n, 64, 100_000)?;
             }
             Ok(())
         }

@@ -370,8 +370,30 @@ fn limit_cycles(
             &mut crate::system::Silent,
         )
     });
+    // The same branch by shooting, when asked for: an independent method over the range.
+    let shooting = match (&found, l.shooting_steps) {
+        (Some(c), Some(steps)) => crate::time::newmark_shooting::limit_cycles(
+            model,
+            &c.curve,
+            steps,
+            (l.speed[0], l.speed[1]),
+            response_dof,
+            &mut crate::system::Silent,
+        )
+        .or(Some(crate::harmonic::response::ResponseCurve {
+            status: Status::StartFailed { residual: None },
+            kind: "shooting".into(),
+            points: Vec::new(),
+            events: Vec::new(),
+            ..c.curve.clone()
+        })),
+        _ => None,
+    };
     let status = match (&found, eq.status.is_success()) {
-        (Some(c), _) => c.curve.status.clone(),
+        (Some(c), _) => match &shooting {
+            Some(s) if c.curve.status.is_success() => s.status.clone(),
+            _ => c.curve.status.clone(),
+        },
         (None, false) => eq.status.clone(),
         (None, true) => Status::StartFailed { residual: None },
     };
@@ -382,24 +404,33 @@ fn limit_cycles(
         hopf: onset.map(|k| hopf[k].clone()),
         criticality: found.as_ref().map(|c| c.criticality),
         curve: found.map(|c| c.curve),
+        shooting,
     };
-    let mut s = String::from("speed,frequency,whirl_ratio,amplitude,stable\n");
-    for p in r.curve.iter().flat_map(|c| &c.points) {
-        let w = p.frequency.unwrap_or(f64::NAN);
-        s.push_str(&format!(
-            "{:.12e},{:.12e},{:.12e},{:.12e},{}\n",
-            p.parameter,
-            w,
-            w / p.parameter,
-            p.amplitude,
-            p.stable.map_or(String::new(), |b| u8::from(b).to_string())
-        ));
+    let mut s = String::from("speed,frequency,whirl_ratio,amplitude,stable,method\n");
+    let rows = [("harmonic_balance", &r.curve), ("shooting", &r.shooting)];
+    for (method, curve) in rows {
+        for p in curve.iter().flat_map(|c| &c.points) {
+            let w = p.frequency.unwrap_or(f64::NAN);
+            s.push_str(&format!(
+                "{:.12e},{:.12e},{:.12e},{:.12e},{},{method}\n",
+                p.parameter,
+                w,
+                w / p.parameter,
+                p.amplitude,
+                p.stable.map_or(String::new(), |b| u8::from(b).to_string())
+            ));
+        }
     }
     out.write("csv", s.as_bytes())?;
     out.json(&r)?;
     out.render(|p| crate::plot::limit_cycles(&r, p))?;
     let mut events: Vec<SummaryEvent> = r.hopf.iter().map(hopf_event).collect();
     events.extend(r.curve.iter().flat_map(|c| c.events.iter().map(Into::into)));
+    events.extend(
+        r.shooting
+            .iter()
+            .flat_map(|c| c.events.iter().map(Into::into)),
+    );
     Ok((status, events))
 }
 

@@ -45,7 +45,7 @@
 mod dopri5;
 pub mod lyapunov;
 mod newmark;
-mod newmark_shooting;
+pub mod newmark_shooting;
 pub mod section;
 mod shooting;
 mod state_space;

@@ -25,6 +25,10 @@ use faer::{Mat, MatMut};
 const MAX_ITERATIONS: usize = 30;
 /// Newton's relative displacement tolerance per step.
 const TOLERANCE: f64 = 1e-13;
+/// Chord contraction factor above which the tangent is refactorised within a step.
+const SLOW: f64 = 0.1;
+/// Continuation scale of the unknowns, in units of the length L.
+const SCALE: f64 = 8.0;
 /// HHT α: damps the modes far above the orbit's frequencies (their multipliers would lie on
 /// the unit circle with α = 0, anywhere near the trivial 1, leaving Φ − I near singular),
 /// spectral radius (1 + α)/(1 − α) = 0.90 per step at ωh → ∞; 2nd order, the orbit's own
@@ -71,6 +75,8 @@ pub struct NewmarkShooting<M: SecondOrderSystem> {
     cache_sens: bool,
     /// Status of the last integration.
     pub last_status: Status,
+    /// Whether an integration ended at a bearing's wall since construction.
+    pub touched_wall: bool,
 }
 
 impl<M: SecondOrderSystem> NewmarkShooting<M> {
@@ -149,6 +155,7 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
             cache_p: f64::NAN,
             cache_sens: false,
             last_status: Status::Success,
+            touched_wall: false,
             system,
         })
     }
@@ -252,6 +259,7 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
         self.cache_p = p;
         self.cache_sens = sens;
         self.last_status = self.run(u, sens);
+        self.touched_wall |= matches!(self.last_status, Status::BearingContact { .. });
         self.last_status.is_success()
     }
 
@@ -310,11 +318,18 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
             self.a1.copy_from_slice(&self.a);
             let t1 = step as f64 * h;
             let ctx = Context::of(&self.system, t1, 0.0);
+            // Chord iterations on the last factorised tangent, refreshed at the iterate when
+            // they contract slowly; a sensitivity step factorises the converged tangent
+            // (exact derivative), which the next step's chord then reuses.
             let mut converged = false;
+            let mut last = f64::INFINITY;
+            if step == 1 {
+                self.predict(h, beta, gamma);
+                self.factor_tangent(&ctx, cc, ck);
+            }
             for _ in 0..MAX_ITERATIONS {
                 self.predict(h, beta, gamma);
                 self.internal(&ctx);
-                self.tangents(&ctx);
                 let mass = self.system.mass();
                 for i in 0..n {
                     self.r[i] = (1.0 + al) * self.r[i] - al * self.g0[i] - self.f[i];
@@ -324,13 +339,6 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
                         self.r[i] += mass[(i, j)] * self.a1[j];
                     }
                 }
-                let mut s = self.tangent.storage_mut();
-                for j in 0..n {
-                    for i in 0..n {
-                        s[(i, j)] = mass[(i, j)] + cc * self.ct[(i, j)] + ck * self.kt[(i, j)];
-                    }
-                }
-                self.tangent.factor_stored();
                 self.tangent.solve_in_place(&mut self.r);
                 let mut da = 0.0f64;
                 for i in 0..n {
@@ -344,6 +352,11 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
                     converged = true;
                     break;
                 }
+                if da > SLOW * last {
+                    self.predict(h, beta, gamma);
+                    self.factor_tangent(&ctx, cc, ck);
+                }
+                last = da;
             }
             self.predict(h, beta, gamma);
             if film_contact(self.system.nonlinear(), &self.q1) {
@@ -357,12 +370,26 @@ impl<M: SecondOrderSystem> NewmarkShooting<M> {
             }
             self.samples.extend_from_slice(&self.q1);
             if sens {
+                self.factor_tangent(&ctx, cc, ck);
                 self.sensitivity_step(h, beta, gamma);
             }
             self.internal(&ctx);
             self.g0.copy_from_slice(&self.r);
         }
         Status::Success
+    }
+
+    /// Factorises the tangent M + (1+α)(γh C_t + βh² K_t) at (q1, v1), K_t and C_t kept.
+    fn factor_tangent(&mut self, ctx: &Context, cc: f64, ck: f64) {
+        self.tangents(ctx);
+        let mass = self.system.mass();
+        let mut s = self.tangent.storage_mut();
+        for j in 0..self.n {
+            for i in 0..self.n {
+                s[(i, j)] = mass[(i, j)] + cc * self.ct[(i, j)] + ck * self.kt[(i, j)];
+            }
+        }
+        self.tangent.factor_stored();
     }
 
     /// q1, v1 of the iterate a1 from the step's start (q, v, a).
@@ -496,4 +523,111 @@ impl<M: SecondOrderSystem> Residual for NewmarkShooting<M> {
         ev.remove(k);
         Some(ev)
     }
+}
+
+/// The limit-cycle branch of `model` in its `speed` traced by shooting with `steps` HHT-α
+/// steps per period, from the second cycle of the HB branch `hb` (whose points carry their
+/// frequency) in that branch's direction, within `range` [rad/s]: the same curve as HB by an
+/// independent method (amplitude at `response_dof`, also the phase DOF; monodromy stability).
+/// A branch whose orbit reaches a bearing's wall ends `bearing_contact`. `None` when `hb`
+/// has fewer than three cycles or the system cannot be shot.
+pub fn limit_cycles<M: SecondOrderSystem + Clone>(
+    model: &M,
+    hb: &crate::harmonic::response::ResponseCurve,
+    steps: usize,
+    range: (f64, f64),
+    response_dof: usize,
+    observer: &mut dyn crate::system::Observer,
+) -> Option<crate::harmonic::response::ResponseCurve> {
+    use crate::harmonic::measure::{peak, state_at};
+    use crate::harmonic::response::{CurveEvent, CurvePoint, ResponseCurve};
+    let n = model.ndof();
+    let (p0, p1) = (hb.points.get(1)?, hb.points.get(2)?);
+    let w = p0.frequency?;
+    let period = std::f64::consts::TAU / w;
+    let length = model
+        .nonlinear()
+        .iter()
+        .filter_map(|e| e.film())
+        .map(|f| f.clearance)
+        .fold(f64::INFINITY, f64::min);
+    let length = if length.is_finite() {
+        length
+    } else {
+        p0.amplitude.max(1e-9)
+    };
+    let blocks = p0.coefficients.len() / n;
+    let c: Vec<f64> = (0..blocks)
+        .map(|b| p0.coefficients[b * n + response_dof])
+        .collect();
+    let x0 = state_at(&p0.coefficients, n, w, peak(&c).0);
+    let speed = ParamId("speed".into());
+    let mut sh =
+        NewmarkShooting::new(model.clone(), &speed, steps, response_dof, period, length).ok()?;
+    let u0 = sh.unknowns(&x0, period);
+    let (lo, hi) = (range.0.min(range.1), range.0.max(range.1));
+    let to = if p1.parameter > p0.parameter { hi } else { lo };
+    // Every DOF's position and velocity is an unknown (HB's condensed unknowns are the
+    // journals' alone, which move least): a scale of a few clearances gives steps like HB's.
+    let opts = crate::continuation::ContinuationOptions {
+        state_scale: SCALE * length,
+        ..Default::default()
+    };
+    let branch = crate::continuation::Palc::new(&mut sh, opts, p0.parameter, to, "speed", observer)
+        .with_bounds(lo, hi)
+        .run(u0);
+    let mut status = branch.status.clone();
+    if !status.is_success() && sh.touched_wall {
+        if let Some(last) = branch.points.last() {
+            status = Status::BearingContact { at: last.parameter };
+        }
+    }
+    let points: Vec<CurvePoint> = branch
+        .points
+        .iter()
+        .map(|p| {
+            let amplitudes = sh
+                .peak_amplitudes(&p.state, p.parameter)
+                .unwrap_or_else(|| vec![f64::NAN; n]);
+            CurvePoint {
+                parameter: p.parameter,
+                amplitude: amplitudes[response_dof],
+                amplitudes,
+                stable: p.stable,
+                multipliers: p.multipliers.clone(),
+                event: p.event,
+                coefficients: p.state.clone(),
+                frequency: Some(std::f64::consts::TAU / sh.period(&p.state)),
+            }
+        })
+        .collect();
+    let events = branch
+        .events
+        .iter()
+        .map(|e| CurveEvent {
+            kind: e.kind.name().to_string(),
+            parameter: e.parameter,
+            amplitude: points[e.point].amplitude,
+            point: e.point,
+            located: e.located,
+            multiplier: e.multiplier,
+        })
+        .collect();
+    Some(ResponseCurve {
+        schema_version: crate::harmonic::response::SCHEMA_VERSION,
+        kind: "shooting".into(),
+        parameter: "speed".into(),
+        omega: None,
+        response_dof,
+        ndof: n,
+        harmonics: 0,
+        subharmonic: 1,
+        samples: steps,
+        points,
+        events,
+        status,
+        stats: branch.stats,
+        stability_method: Some("monodromy".into()),
+        stability_order: Some(2.0 * n as f64),
+    })
 }
