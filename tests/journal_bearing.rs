@@ -1006,10 +1006,19 @@ fn quasi_periodic_whirl_is_a_closed_curve_on_the_limit_cycle() {
     ))
     .unwrap();
     let model = &text[..text.find("[[analysis]]").unwrap()];
-    let cycles = &text[text.find("[[analysis]]\nname = \"whirl_cycles\"").unwrap()..];
+    let block = |name: &str| {
+        let a = text
+            .find(&format!("[[analysis]]\nname = \"{name}\""))
+            .unwrap();
+        let b = text[a + 1..]
+            .find("[[analysis]]")
+            .map_or(text.len(), |b| a + 1 + b);
+        text[a..b].replace("shooting_steps = 128", "")
+    };
+    let (cycles, torus) = (block("whirl_cycles"), block("whirl_torus"));
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("torus.toml");
-    std::fs::write(&file, format!("{model}{cycles}")).unwrap();
+    std::fs::write(&file, format!("{model}{cycles}{torus}")).unwrap();
     let out = tmp.path().join("out");
     let (code, err) = support::run(&file, &out);
     assert_eq!(code, Some(0), "{err}");
@@ -1620,4 +1629,109 @@ fn study_whirl_cycles_by_shooting_trace_the_harmonic_balance_branch() {
         compared += 1;
     }
     assert!(compared >= 20, "{compared} points compared");
+}
+
+/// The Jeffcott study's brute-force diagram in speed (studies/jeffcott_journal_bearings.toml,
+/// `whirl_diagram`: Newmark at 25 µs, 1 s at each of 18 speeds, swept up and down from the
+/// last state; the journal's x where ẋ crosses zero downwards) against its HB cycles
+/// (`whirl_cycles`, drawn over it), independent methods. Swept up, the rotor stays at its
+/// equilibrium until the Hopf speed (962.46 rad/s, bracketed by the last speed at rest and the
+/// first on the cycle) and jumps; swept down, it stays on the cycles down to the HB fold
+/// (928.70 rad/s, bracketed the same way): the hysteresis of a subcritical Hopf point. On the
+/// cycles (940–1070 rad/s, the speed of the jump up excluded: still growing) its peaks are
+/// HB's to 3e-3 (measured 1.6e-3: 80 periods at each speed leave 9 % of the start's
+/// deviation at the cycles' multiplier 0.97, and H = 6).
+#[test]
+fn brute_force_diagram_in_speed_shows_the_subcritical_hysteresis_of_the_cycles() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/jeffcott_journal_bearings.toml"
+    ))
+    .unwrap();
+    let model = &text[..text.find("[[analysis]]").unwrap()];
+    let a = text.find("[[analysis]]\nname = \"whirl_cycles\"").unwrap();
+    let b = text.find("[[analysis]]\nname = \"whirl_torus\"").unwrap();
+    // The HB cycles alone (the shooting is tested above).
+    let analyses = text[a..b].replace("shooting_steps = 128", "");
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("diagram.toml");
+    std::fs::write(&file, format!("{model}{analyses}")).unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out);
+    assert_eq!(code, Some(0), "{err}");
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("whirl_diagram.json")).unwrap())
+            .unwrap();
+    let dim = d["dim"].as_u64().unwrap() as usize;
+    let ov = &d["overlay"];
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    let fold = ov["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e[0] == "fold")
+        .map(|e| f(&e[1]))
+        .unwrap();
+    assert!((fold - 928.70).abs() < 0.01, "{fold}");
+    let stable: Vec<(f64, f64)> = (0..ov["parameter"].as_array().unwrap().len())
+        .filter(|&k| ov["stable"][k] == true)
+        .map(|k| (f(&ov["parameter"][k]), f(&ov["value"][k])))
+        .collect();
+    // Per direction: (speed, peaks) in sweep order.
+    let mut up = Vec::new();
+    let mut down = Vec::new();
+    for v in d["values"].as_array().unwrap() {
+        assert_eq!(v["status"]["kind"], "success", "{}", v["parameter"]);
+        let pts: Vec<f64> = v["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .step_by(dim)
+            .map(f)
+            .collect();
+        let entry = (f(&v["parameter"]), pts);
+        if v["direction"] == "up" {
+            up.push(entry)
+        } else {
+            down.push(entry)
+        }
+    }
+    up.sort_by(|a, b| a.0.total_cmp(&b.0));
+    down.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let at_rest = |p: &[f64]| p.iter().all(|&x| x < 1e-5);
+    let on_cycle = |p: &[f64]| p.iter().all(|&x| x > 2e-5);
+    // The jump up brackets the Hopf speed, the jump down the fold.
+    let k = up.iter().position(|(_, p)| !at_rest(p)).unwrap();
+    assert!(up[..k].iter().all(|(_, p)| at_rest(p)));
+    assert!(up[k + 1..].iter().all(|(_, p)| on_cycle(p)));
+    assert!(
+        up[k - 1].0 < 962.46 && 962.46 < up[k].0,
+        "jump up at {}",
+        up[k].0
+    );
+    let j = down.iter().position(|(_, p)| at_rest(p)).unwrap();
+    assert!(down[..j].iter().all(|(_, p)| on_cycle(p)));
+    assert!(down[j..].iter().all(|(_, p)| at_rest(p)));
+    assert!(
+        down[j].0 < fold && fold < down[j - 1].0,
+        "jump down at {}",
+        down[j].0
+    );
+    let mut compared = 0;
+    for (s, p) in up[k + 1..].iter().chain(&down[..j]) {
+        if *s < 940.0 {
+            continue;
+        }
+        let Some(w) = stable.windows(2).find(|w| w[0].0 <= *s && *s < w[1].0) else {
+            continue;
+        };
+        let hb = w[0].1 + (s - w[0].0) / (w[1].0 - w[0].0) * (w[1].1 - w[0].1);
+        let peak = p.iter().cloned().fold(f64::MIN, f64::max);
+        assert!(
+            (peak / hb - 1.0).abs() < 3e-3,
+            "{s} rad/s: {peak} vs HB {hb}"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 20, "{compared}");
 }

@@ -544,14 +544,17 @@ pub fn validate(
                     Some(AnalysisKind::Frf(f)) => spec.parameter == f.parameter_name(),
                     Some(AnalysisKind::Continuation(c)) => c.parameter == spec.parameter,
                     Some(AnalysisKind::Shooting(s)) => s.spec.parameter == spec.parameter,
+                    Some(AnalysisKind::Rotor(
+                        super::rotor_analyses::RotorAnalysis::LimitCycles(_),
+                    )) => spec.parameter == "speed",
                     _ => false,
                 };
                 if !ok {
                     return Err(at((
                         vec![Seg::from("overlay")],
                         format!(
-                            "expected the name of an earlier `frf`, `continuation` or `shooting` \
-                             analysis in `{}`",
+                            "expected the name of an earlier `frf`, `continuation`, `shooting` \
+                             or `limit_cycles` analysis in `{}`",
                             spec.parameter
                         ),
                     )));

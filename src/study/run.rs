@@ -276,7 +276,7 @@ fn run_one(
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let name = a.name();
     if let (super::dynamics::Model::Rotor(r), AnalysisKind::Rotor(kind)) = (&study.model, &a.kind) {
-        return super::run_rotor::run(r, kind, out);
+        return super::run_rotor::run(r, kind, out, (name, earlier));
     }
     let Some(model) = study.model.matrix().filter(|_| a.is_harmonic()) else {
         return super::run_time::run(&study.model, name, &a.kind, out, earlier, progress);

@@ -109,10 +109,13 @@ fn critical_events(c: &CampbellResult) -> Vec<SummaryEvent> {
 /// speeds and the films enter as linear bearings with the coefficients there (tables over
 /// those speeds); where the equilibrium is lost the analysis runs on the speeds before and
 /// ends with the equilibrium's status.
+/// A `limit_cycles` branch is kept in `earlier` under the analysis's `name`, for a later
+/// diagram's overlay.
 pub fn run(
     model: &RotorModel,
     a: &RotorAnalysis,
     out: &mut Staged,
+    (name, earlier): (&str, &mut super::run_time::Earlier),
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     let mut rotor = model.rotor.clone();
     let mut speeds = a.speeds();
@@ -126,7 +129,7 @@ pub fn run(
             return bearing_equilibrium(&eq, out);
         }
         if let RotorAnalysis::LimitCycles(l) = a {
-            return limit_cycles(d, &mut eq, l, out);
+            return limit_cycles(d, &mut eq, l, out, (name, earlier));
         }
         speeds.truncate(eq.points.len());
         if !eq.points.is_empty() {
@@ -330,6 +333,7 @@ fn limit_cycles(
     eq: &mut EquilibriumResult,
     l: &super::rotor_analyses::LimitCycleSpec,
     out: &mut Staged,
+    (name, earlier): (&str, &mut super::run_time::Earlier),
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     use crate::harmonic::autonomous::{limit_cycles, LimitCycleResult};
     use crate::system::SecondOrderSystem;
@@ -424,6 +428,9 @@ fn limit_cycles(
     out.write("csv", s.as_bytes())?;
     out.json(&r)?;
     out.render(|p| crate::plot::limit_cycles(&r, p))?;
+    if let Some(c) = &r.curve {
+        earlier.push((name.to_string(), c.clone()));
+    }
     let mut events: Vec<SummaryEvent> = r.hopf.iter().map(hopf_event).collect();
     events.extend(r.curve.iter().flat_map(|c| c.events.iter().map(Into::into)));
     events.extend(

@@ -247,17 +247,22 @@ fn diagram(
         .overlay
         .as_ref()
         .and_then(|o| earlier.iter().find(|(n, _)| n == o))
-        .map(|(n, c)| overlay(n, c, component, &sampler.sys));
+        .map(|(n, c)| overlay(n, c, component, &sampler.section));
     out.json(&diagram)?;
     out.render(|p| crate::plot::bifurcation_diagram(&diagram, p))?;
     Ok((diagram.status.clone(), Vec::new()))
 }
 
-/// The section point (state at t = 0 mod T) of each orbit of a branch, for an overlay.
-fn overlay(name: &str, c: &ResponseCurve, component: usize, d: &Dynamics) -> Overlay {
+/// The section point of each orbit of a branch, for an overlay: the state at t = 0 mod T
+/// (stroboscopic), or where a harmonic-balance orbit first crosses the hyperplane (its
+/// points carrying their own frequency, as limit cycles do).
+fn overlay(name: &str, c: &ResponseCurve, component: usize, section: &Section) -> Overlay {
     let value = |p: &CurvePoint| -> f64 {
         if c.kind == "shooting" {
             return p.coefficients.get(component).copied().unwrap_or(f64::NAN);
+        }
+        if let (Section::Hyperplane(plane), Some(w)) = (section, p.frequency) {
+            return hyperplane_value(plane, &p.coefficients, c.ndof, w, component);
         }
         // Harmonic balance: q(0) = c₀ + Σ cₖ, q̇(0) = Σ k (ω/ν) sₖ, blocks of n DOFs.
         let n = c.ndof;
@@ -283,7 +288,6 @@ fn overlay(name: &str, c: &ResponseCurve, component: usize, d: &Dynamics) -> Ove
         }
         v
     };
-    let _ = d;
     Overlay {
         analysis: name.to_string(),
         parameter: c.points.iter().map(|p| p.parameter).collect(),
@@ -295,6 +299,44 @@ fn overlay(name: &str, c: &ResponseCurve, component: usize, d: &Dynamics) -> Ove
             .map(|e| (e.kind.clone(), e.parameter, value(&c.points[e.point])))
             .collect(),
     }
+}
+
+/// Component `component` of the HB orbit (n DOFs, base frequency `w` [rad/s]) where it first
+/// crosses `plane` in its direction over θ ∈ [0, 2π): 256 samples, the crossing refined by
+/// bisection; NaN when the orbit does not cross it.
+fn hyperplane_value(
+    plane: &crate::time::Hyperplane,
+    coef: &[f64],
+    n: usize,
+    w: f64,
+    component: usize,
+) -> f64 {
+    use crate::harmonic::measure::state_at;
+    let m = 256;
+    let at = |theta: f64| state_at(coef, n, w, theta);
+    let dt = std::f64::consts::TAU / m as f64;
+    let mut g0 = plane.g(&at(0.0));
+    for j in 1..=m {
+        let g1 = plane.g(&at(j as f64 * dt));
+        if plane.counts(g0, g1) {
+            let (mut a, mut b, mut ga) = ((j - 1) as f64 * dt, j as f64 * dt, g0);
+            for _ in 0..50 {
+                let c = 0.5 * (a + b);
+                let gc = plane.g(&at(c));
+                if (gc > 0.0) == (ga > 0.0) {
+                    (a, ga) = (c, gc);
+                } else {
+                    b = c;
+                }
+            }
+            return at(0.5 * (a + b))
+                .get(component)
+                .copied()
+                .unwrap_or(f64::NAN);
+        }
+        g0 = g1;
+    }
+    f64::NAN
 }
 
 /// Section points of the recorded window `[transient, transient + duration]`.

@@ -360,8 +360,9 @@ pub struct DiagramSpec {
     pub perturbation: f64,
     /// Plotted state component (name or index as text; default the first).
     pub component: Option<String>,
-    /// Name of a `frf`, `continuation` or `shooting` analysis of this study whose branch is
-    /// drawn over the diagram (stable solid, unstable dashed).
+    /// Name of a `frf`, `continuation` or `shooting` analysis of this study (or a
+    /// `limit_cycles` one in `speed`) whose branch is drawn over the diagram (stable solid,
+    /// unstable dashed; with a hyperplane section, an HB orbit's first crossing of it).
     pub overlay: Option<String>,
 }
 

@@ -18,7 +18,7 @@ use crate::system::{Context, ElementScratch, SecondOrderSystem, Status};
 use serde::{Deserialize, Serialize};
 
 /// Halvings of a step whose corrector failed.
-const MAX_SPLITS: u32 = 4;
+const MAX_SPLITS: u32 = 8;
 
 /// Options of [`Newmark`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -364,7 +364,7 @@ impl Newmark {
     }
 
     /// One step of length `h`. Where Newton does not converge the step is retried as two
-    /// halves, down to h/2⁴ (a non-smooth force, such as a π film whose velocity vector turns
+    /// halves, down to h/2⁸ (a non-smooth force, such as a π film whose velocity vector turns
     /// through zero, can stall it at one step size and not at a smaller one);
     /// `Err(CorrectorFailed)` if that fails too (the state stays at the start of the failed
     /// part), `Err(BearingContact)` when a journal is at its wall, `Err(NonFinite)` on
@@ -383,6 +383,14 @@ impl Newmark {
             Err(Status::CorrectorFailed { .. }) if depth < MAX_SPLITS => {
                 self.step_split(sys, 0.5 * h, depth + 1)?;
                 self.step_split(sys, 0.5 * h, depth + 1)
+            }
+            // A journal driven into its bearing's wall (where the film is held at its limit
+            // eccentricity) is the physics' end, not the corrector's: judged on the last,
+            // shortest try (a longer step's diverged iterate may lie anywhere).
+            Err(Status::CorrectorFailed { .. })
+                if crate::system::film_contact(sys.nonlinear(), &self.x1[..self.n]) =>
+            {
+                Err(Status::BearingContact { at: self.t })
             }
             r => r,
         }
@@ -417,8 +425,14 @@ impl Newmark {
         let ctx = Context::of(sys, t1, self.omega);
         // Predictor: a₁ extrapolated linearly from the last step (a₀ at the start); the
         // tangent is reused while it is the current step size's.
+        // (At most one previous interval: after a short step landing on a target time, h/h_prev
+        // would be huge and throw the predictor far away, even through a bearing's wall.)
         let h_prev = self.t - self.t_prev;
-        let ratio = if h_prev > 0.0 { h / h_prev } else { 0.0 };
+        let ratio = if h_prev > 0.0 {
+            (h / h_prev).min(1.0)
+        } else {
+            0.0
+        };
         for i in 0..n {
             self.a1[i] = self.a[i] + ratio * (self.a[i] - self.a_prev[i]);
         }
@@ -479,11 +493,7 @@ impl Newmark {
         }
         // Failed: the next step starts from a fresh tangent.
         self.lu_h = f64::NAN;
-        // A journal driven into its bearing's wall (where the film is held at its limit
-        // eccentricity) is the physics' end, not the corrector's.
-        if crate::system::film_contact(sys.nonlinear(), &self.x1[..n])
-            || crate::system::film_contact(sys.nonlinear(), &self.x[..n])
-        {
+        if crate::system::film_contact(sys.nonlinear(), &self.x[..n]) {
             return Err(Status::BearingContact { at: self.t });
         }
         Err(Status::CorrectorFailed {

@@ -75,7 +75,8 @@ impl Hyperplane {
     pub fn g(&self, x: &[f64]) -> f64 {
         self.normal.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() - self.offset
     }
-    fn counts(&self, g0: f64, g1: f64) -> bool {
+    /// Whether g going from `g0` to `g1` is a crossing in the plane's direction.
+    pub fn counts(&self, g0: f64, g1: f64) -> bool {
         let up = g0 < 0.0 && g1 >= 0.0;
         let down = g0 > 0.0 && g1 <= 0.0;
         match self.direction {
