@@ -321,11 +321,13 @@ points = 5
 /// and viscosity, a clearance beyond the radius, a housing on the journal's node or on no
 /// node, an unknown cavitation model, a finite film's keys on a closed form, Reynolds
 /// cavitation on the long film, grids too small, odd, too large or malformed, a groove at
-/// no angle, speeds from rest, an equilibrium without films.
+/// no angle, speeds from rest, an equilibrium without films, too few shooting steps.
 #[test]
 fn bad_film_input_is_rejected_at_its_key() {
     let modal0 = "\n[[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n";
     let campbell0 = "\n[[analysis]]\nname = \"c\"\nkind = \"campbell\"\nspeed = [0.0, 100.0]\n";
+    let cycles_shot = "\n[[analysis]]\nname = \"l\"\nkind = \"limit_cycles\"\nspeed = [800.0, \
+                       1100.0]\nshooting_steps = 10\n";
     let cases = vec![
         (
             rotor_study(", clearance = -1e-5", EQUILIBRIUM).replacen("clearance = 4.0e-5, ", "", 1),
@@ -445,6 +447,11 @@ fn bad_film_input_is_rejected_at_its_key() {
                 ),
             "15".to_string(),
             "the rotor has no fluid-film element",
+        ),
+        (
+            rotor_study("", cycles_shot),
+            "17".to_string(),
+            "`analysis[0].shooting_steps`",
         ),
     ];
     support::assert_rejected(&cases);
