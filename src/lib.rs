@@ -47,6 +47,7 @@ pub mod modal;
 pub mod models;
 pub mod nan_json;
 pub mod plot;
+pub mod reduce;
 pub mod study;
 pub mod system;
 pub mod time;

@@ -18,5 +18,5 @@ pub use assembly::{Pattern, SparseMatrices, Triplets};
 pub use asymmetric_shaft::{AsymmetricRotor, AsymmetricShaftElement};
 pub use bearing::{AxialBearing, Bearing, Coefficient};
 pub use disk::Disk;
-pub use rotor::{Dof, DofSet, Rotor, RotorError};
+pub use rotor::{Dof, DofSet, Rotor, RotorError, RotorPart};
 pub use shaft::{Material, ShaftEffects, ShaftElement};

@@ -183,6 +183,22 @@ fn add2(global: &mut impl Sink, per_node: usize, e: usize, offset: usize, m: &Ma
     }
 }
 
+/// The speed-independent parts of a rotor's matrices: M q̈ + (C_i + C_b(Ω) + Ω G) q̇ +
+/// (K₀ + K_b(Ω) + Ω K_c) q.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RotorPart {
+    /// M [kg].
+    Mass,
+    /// K₀: bending, axial, torsional and geometric stiffness [N/m].
+    Stiffness,
+    /// G, per unit speed [kg·m²].
+    Gyroscopic,
+    /// C_i: internal (η K) and proportional damping [N·s/m].
+    InternalDamping,
+    /// K_c, the circulatory stiffness of internal damping, per unit speed [N·s/m].
+    Circulatory,
+}
+
 /// The speed-independent global matrices in one storage.
 #[derive(Clone, Debug)]
 struct Parts<S> {
@@ -550,6 +566,20 @@ impl Rotor {
             self.axial_bearings.clone(),
             self.dofs,
         )
+    }
+
+    /// The speed-independent part `part` of the global matrices as triplets, for reductions
+    /// that project each part on its own (so the Ω dependence stays exact); the bearings'
+    /// K_b(Ω), C_b(Ω) are [`Rotor::bearings`] and [`Rotor::axial_bearings`].
+    pub fn part(&self, part: RotorPart) -> &Triplets {
+        let p = &self.parts;
+        match part {
+            RotorPart::Mass => &p.mass,
+            RotorPart::Stiffness => &p.stiffness,
+            RotorPart::Gyroscopic => &p.gyroscopic,
+            RotorPart::InternalDamping => &p.internal_damping,
+            RotorPart::Circulatory => &p.circulatory,
+        }
     }
 
     /// Total mass [kg] (shaft, disks and point masses).

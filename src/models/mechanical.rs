@@ -14,6 +14,7 @@
 use super::loads::Loads;
 use super::speed_profile::SpeedProfile;
 use crate::fe::Rotor;
+use crate::reduce::ReducedRotor;
 use crate::system::{
     HarmonicForce, LocalNonlinearity, MatrixPart, Param, ParamId, ParamTarget, SecondOrderSystem,
     Spin,
@@ -34,6 +35,9 @@ pub enum Structure {
     },
     /// A finite-element rotor at its current speed (dense copies made on first use).
     Rotor(Box<Rotor>),
+    /// A rotor reduced on a Craig–Bampton, Guyan or modal basis (dense, its C(Ω), K(Ω)
+    /// exact in the speed).
+    Reduced(Box<ReducedRotor>),
 }
 
 /// A linear structure with local nonlinear elements and loads.
@@ -125,10 +129,37 @@ impl MechanicalModel {
         loads: Loads,
     ) -> Self {
         let n = rotor.ndof();
-        let mut rotor = Box::new(rotor);
-        rotor.set_speed(speed);
+        Self::spinning(Structure::Rotor(Box::new(rotor)), n, speed, elements, loads)
+    }
+
+    /// A reduced rotor at speed `speed` [rad/s] with `elements` and `loads` on its reduced
+    /// coordinates ([`super::on_boundary`]).
+    pub fn reduced(
+        reduced: ReducedRotor,
+        speed: f64,
+        elements: Vec<Box<dyn LocalNonlinearity>>,
+        loads: Loads,
+    ) -> Self {
+        let n = reduced.ndof();
+        Self::spinning(
+            Structure::Reduced(Box::new(reduced)),
+            n,
+            speed,
+            elements,
+            loads,
+        )
+    }
+
+    /// A spinning structure of `n` DOFs loaded by `loads`, at `speed` [rad/s].
+    fn spinning(
+        structure: Structure,
+        n: usize,
+        speed: f64,
+        elements: Vec<Box<dyn LocalNonlinearity>>,
+        loads: Loads,
+    ) -> Self {
         let mut m = MechanicalModel {
-            structure: Structure::Rotor(rotor),
+            structure,
             elements,
             loads,
             speed,
@@ -140,7 +171,7 @@ impl MechanicalModel {
             forcing: Vec::new(),
             aliases: Vec::new(),
         };
-        m.update_forcing();
+        m.set_speed(speed);
         m
     }
 
@@ -180,8 +211,10 @@ impl MechanicalModel {
     /// Sets the spin speed Ω [rad/s]: the rotor's C(Ω), K(Ω) and the unbalances' Ω² follow.
     pub fn set_speed(&mut self, speed: f64) {
         self.speed = speed;
-        if let Structure::Rotor(r) = &mut self.structure {
-            r.set_speed(speed);
+        match &mut self.structure {
+            Structure::Rotor(r) => r.set_speed(speed),
+            Structure::Reduced(r) => r.set_speed(speed),
+            Structure::Dense { .. } => {}
         }
         self.update_forcing();
     }
@@ -271,23 +304,26 @@ impl SecondOrderSystem for MechanicalModel {
         match &self.structure {
             Structure::Dense { mass, .. } => mass,
             Structure::Rotor(r) => r.mass(),
+            Structure::Reduced(r) => r.mass(),
         }
     }
     fn damping(&self) -> &Mat<f64> {
         match &self.structure {
             Structure::Dense { damping, .. } => damping,
             Structure::Rotor(r) => r.damping(),
+            Structure::Reduced(r) => r.damping(),
         }
     }
     fn stiffness(&self) -> &Mat<f64> {
         match &self.structure {
             Structure::Dense { stiffness, .. } => stiffness,
             Structure::Rotor(r) => r.stiffness(),
+            Structure::Reduced(r) => r.stiffness(),
         }
     }
     fn sparse_pattern(&self) -> Option<(&[usize], &[usize])> {
         match &self.structure {
-            Structure::Dense { .. } => None,
+            Structure::Dense { .. } | Structure::Reduced(_) => None,
             Structure::Rotor(r) => SecondOrderSystem::sparse_pattern(r.as_ref()),
         }
     }
@@ -313,6 +349,10 @@ impl SecondOrderSystem for MechanicalModel {
         self.speed = w;
         match &mut self.structure {
             Structure::Rotor(r) => {
+                r.set_speed(w);
+                true
+            }
+            Structure::Reduced(r) => {
                 r.set_speed(w);
                 true
             }

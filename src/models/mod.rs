@@ -5,6 +5,7 @@ mod beam_modes;
 pub mod loads;
 pub mod mechanical;
 pub mod nonlinear;
+pub mod on_boundary;
 pub mod spatial_pendulum;
 pub mod speed_profile;
 pub mod thin_walled_beam;

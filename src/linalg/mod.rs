@@ -1,6 +1,9 @@
 //! The few dense kernels whirl uses, on faer: a reusable LU with partial pivoting (factor once,
 //! solve many right-hand sides, sign of the determinant for bifurcation tests) and the
-//! eigenvalues of a general real matrix.
+//! eigenvalues of a general real matrix; [`lanczos`]: the lowest modes of a sparse symmetric
+//! pencil (Craig–Bampton's fixed-interface modes, modal truncation).
+
+pub mod lanczos;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
