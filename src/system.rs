@@ -281,6 +281,12 @@ pub trait SecondOrderSystem {
     /// into `[m, c, k]` (each nnz long); untouched by dense systems.
     fn sparse_values_into(&self, _mck: [&mut [f64]; 3]) {}
 
+    /// Names of the coordinates when they are not the DOFs `q0`, `q1`, … (a reduced model:
+    /// its kept DOFs' labels and its modal amplitudes `mode1`, …).
+    fn coordinate_names(&self) -> Option<Vec<String>> {
+        None
+    }
+
     /// The excitation frequency [rad/s] the system imposes itself, when its loads turn with
     /// the rotor (an unbalance: ω = Ω); `None` when ω is the analysis's choice.
     fn synchronous_omega(&self) -> Option<f64> {

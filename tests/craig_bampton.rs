@@ -9,6 +9,8 @@
 //! Craig–Bampton with every fixed-interface mode spans the whole space (exact); Guyan is exact
 //! at zero frequency only.
 
+mod support;
+
 use whirl::fe::ross::load_with;
 use whirl::fe::{Bearing, DofSet, Material, Rotor, ShaftElement};
 use whirl::linalg::C64;
@@ -219,4 +221,133 @@ fn impossible_reductions_are_refused() {
         ReducedRotor::new(&free, Method::ModalTruncation, &[], 2, 0.0).unwrap_err(),
         ReduceError::Free
     );
+}
+
+/// studies/two_disk_rub.toml's rotor and rub with its speed response alone, and `extra`
+/// (a `reduce` table or nothing) in its model.
+fn two_disk_rub_study(extra: &str) -> String {
+    let path = format!("{}/studies/two_disk_rub.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let model = &text[..text.find("[[analysis]]").unwrap()];
+    format!(
+        "{model}{extra}\n[[analysis]]\nname = \"r\"\nkind = \"frf\"\nparameter = \"speed\"\n\
+         range = [70.0, 100.0]\nharmonics = 5\nsamples = 128\nresponse_dof = 16\n\
+         continuation = {{ step_max = 0.1 }}\n"
+    )
+}
+
+/// The folds (speed, rad/s) and the CSV header of `whirl run` on `text`.
+fn folds_of(text: &str) -> (Vec<f64>, String) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out);
+    assert_eq!(code, Some(0), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("r.json")).unwrap()).unwrap();
+    let folds = json["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "fold")
+        .map(|e| e["parameter"].as_f64().unwrap())
+        .collect();
+    let csv = std::fs::read_to_string(out.join("r.csv")).unwrap();
+    (folds, csv.lines().next().unwrap().to_string())
+}
+
+/// A study's rotor enters harmonic balance through its Craig–Bampton reduction: the two-disk
+/// rub rotor (28 DOF) kept at the rub's two DOFs plus k fixed-interface modes. The reference
+/// is the same study on the full FE model (condensed HB there, itself equal to the full
+/// balance to 1e-9: tests/condensed_hb.rs). The four folds of the two jumps (83–90 rad/s)
+/// converge with k: at k = 16 (18 coordinates) within 1e-4 rad/s (measured 2.5e-5: the
+/// modes missing lie above 2e4 rad/s, whose quasi-static part the constraint modes carry),
+/// at k = 8 within 1e-2 (measured 4.1e-3). The response DOF 16 (node 4, x) is resolved to the
+/// reduced coordinate that keeps it, and the CSV names every coordinate.
+#[test]
+fn reduced_rotor_in_harmonic_balance_keeps_the_full_models_folds() {
+    let (full, _) = folds_of(&two_disk_rub_study(""));
+    assert_eq!(full.len(), 4, "{full:?}");
+    for (modes, tol) in [(16, 1e-4), (8, 1e-2)] {
+        let (red, header) = folds_of(&two_disk_rub_study(&format!(
+            "reduce = {{ modes = {modes} }}"
+        )));
+        assert_eq!(red.len(), 4, "k = {modes}: {red:?}");
+        let gap = full
+            .iter()
+            .zip(&red)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!("k = {modes}: folds {red:?}, worst gap {gap:.2e} rad/s");
+        assert!(gap < tol, "k = {modes}: {gap:e}");
+        assert!(
+            header.starts_with("speed,amplitude,amp_node4.x,amp_node4.y,amp_mode1,"),
+            "{header}"
+        );
+        assert!(
+            header.ends_with(&format!("amp_mode{modes},stable")),
+            "{header}"
+        );
+    }
+}
+
+/// Every impossible `reduce` table is an error at its key (exit 2, nothing written).
+#[test]
+fn bad_reductions_are_located_errors() {
+    let s = two_disk_rub_study;
+    let line = |text: &str, pat: &str| text.lines().position(|l| l.contains(pat)).unwrap() + 1;
+    let base = s("reduce = { modes = 4 }");
+    let red = line(&base, "reduce =");
+    let resp = line(&base, "response_dof");
+    let cases = vec![
+        (
+            s("reduce = { method = \"krylov\", modes = 4 }"),
+            red,
+            "unknown method `krylov`",
+        ),
+        (s("reduce = { }"), red, "expected `modes = k`"),
+        (
+            s("reduce = { modes = 4, boundary = [\"node4.x\"] }"),
+            red,
+            "acts on `node4.y`",
+        ),
+        (
+            s("reduce = { modes = 4, boundary = [\"node4.x\", \"node4.y\", \"node4.x\"] }"),
+            red,
+            "listed twice",
+        ),
+        (
+            s("reduce = { modes = 4, boundary = [\"node9.x\"] }"),
+            red,
+            "node9",
+        ),
+        (
+            s("reduce = { method = \"guyan\", modes = 2 }"),
+            red,
+            "Guyan reduction keeps no modes",
+        ),
+        (
+            s("reduce = { method = \"modal_truncation\", modes = 4 }"),
+            red,
+            "modal truncation keeps no physical DOF",
+        ),
+        (
+            s("reduce = { modes = 40 }"),
+            red,
+            "expected at most 26 modes",
+        ),
+        (
+            s("reduce = { modes = 4, speed = -1.0 }"),
+            red,
+            "reference speed ≥ 0",
+        ),
+        (s("reduce = { modes = 4, extra = 1 }"), red, "extra"),
+        (
+            base.replace("response_dof = 16", "response_dof = 20"),
+            resp,
+            "the reduction does not keep `node5.x`",
+        ),
+    ];
+    support::assert_rejected(&cases);
 }

@@ -215,7 +215,10 @@ pub fn linearised_bearings(
     rotor: &Rotor,
     result: &EquilibriumResult,
 ) -> Vec<Bearing> {
-    let node_of = |x: usize| (0..rotor.nodes()).find(|&n| rotor.dof(n, Dof::X) == x);
+    let node_of = |x: usize| {
+        let x = model.physical_dof(x)?;
+        (0..rotor.nodes()).find(|&n| rotor.dof(n, Dof::X) == x)
+    };
     let speeds: Vec<f64> = result.points.iter().map(|p| p.speed).collect();
     let mut out = Vec::new();
     for (slot, (index, e)) in model

@@ -198,6 +198,24 @@ impl MechanicalModel {
         &self.structure
     }
 
+    /// The physical DOF that coordinate `i` is: itself, or on a reduced rotor the boundary
+    /// DOF it keeps (`None`: a modal coordinate).
+    pub fn physical_dof(&self, i: usize) -> Option<usize> {
+        match &self.structure {
+            Structure::Reduced(r) => r.basis().boundary.get(i).copied(),
+            _ => Some(i),
+        }
+    }
+
+    /// The coordinate that keeps physical DOF `dof`: itself, or on a reduced rotor its place
+    /// in the boundary (`None`: the reduction does not keep it).
+    pub fn coordinate_of(&self, dof: usize) -> Option<usize> {
+        match &self.structure {
+            Structure::Reduced(r) => r.coordinate_of(dof),
+            _ => Some(dof),
+        }
+    }
+
     /// The loads.
     pub fn loads(&self) -> &Loads {
         &self.loads
@@ -361,6 +379,12 @@ impl SecondOrderSystem for MechanicalModel {
     }
     fn speed_profiled(&self) -> bool {
         self.profile.is_some()
+    }
+    fn coordinate_names(&self) -> Option<Vec<String>> {
+        match &self.structure {
+            Structure::Reduced(r) => Some(r.labels().to_vec()),
+            _ => None,
+        }
     }
     fn synchronous_omega(&self) -> Option<f64> {
         (self.loads.has_unbalance() && self.profile.is_none()).then_some(self.speed)

@@ -73,7 +73,7 @@ pub enum ReduceError {
     #[error("DOF {0} is listed twice")]
     Repeated(usize),
     /// More modes than interior DOFs.
-    #[error("{modes} modes asked for, but the interior has {interior} DOFs")]
+    #[error("expected at most {interior} modes (the interior DOFs), found {modes}")]
     TooManyModes {
         /// Modes asked for.
         modes: usize,

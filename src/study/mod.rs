@@ -8,6 +8,7 @@ pub mod fixed;
 mod kinds;
 pub mod loads;
 pub mod output;
+pub mod reduce;
 mod replot;
 pub mod resolve;
 pub mod resolve_time;

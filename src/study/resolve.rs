@@ -62,22 +62,37 @@ pub fn resolve_in(
                 )
             });
             let mut m = super::rotor::build(&src, r, rotating_frame)?;
-            m.dynamic = compose_rotor(&src, &m.rotor, &r.attached, dynamics_wanted)?;
+            (m.dynamic, m.reduction) = compose_rotor(
+                &src,
+                &m.rotor,
+                &r.attached,
+                r.reduce.as_ref(),
+                dynamics_wanted,
+            )?;
             Model::Rotor(m)
         }
         ModelSpec::Ross(r) => {
             let rotor = super::ross::build(&src, r, dir)?;
-            let dynamic = compose_rotor(&src, &rotor, &r.attached, dynamics_wanted)?;
+            let (dynamic, reduction) = compose_rotor(
+                &src,
+                &rotor,
+                &r.attached,
+                r.reduce.as_ref(),
+                dynamics_wanted,
+            )?;
             Model::Rotor(super::rotor::RotorModel {
                 rotor,
                 rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),
                 asymmetric: false,
                 loss_factors: None,
                 dynamic,
+                reduction,
             })
         }
         other => build_model(&src, other)?,
     };
+    let mut spec = spec;
+    resolve_response_dofs(&src, &mut spec, &model)?;
     let mut names: Vec<&str> = Vec::new();
     for (i, a) in spec.analysis.iter().enumerate() {
         validate_name(
@@ -226,34 +241,100 @@ fn positive_definite(m: &Mat<f64>) -> bool {
     m.llt(faer::Side::Lower).is_ok()
 }
 
+/// Resolves every analysis's `response_dof` to the model's coordinate: the default (absent)
+/// is the first; on a reduced rotor a physical DOF becomes its place among the kept DOFs
+/// (an error at the key if the reduction does not keep it).
+fn resolve_response_dofs(
+    src: &Source<'_>,
+    spec: &mut super::schema::StudyFile,
+    model: &Model,
+) -> Result<(), StudyError> {
+    use super::rotor_analyses::RotorAnalysis;
+    let reduced = match model {
+        Model::Rotor(r) => r
+            .dynamic
+            .as_ref()
+            .filter(|m| m.coordinate_names().is_some()),
+        _ => None,
+    };
+    for (i, a) in spec.analysis.iter_mut().enumerate() {
+        let given = a.common.response_dof != super::schema::UNSET_DOF;
+        let mut dofs: Vec<&mut usize> = Vec::new();
+        if given {
+            dofs.push(&mut a.common.response_dof);
+        } else {
+            a.common.response_dof = 0;
+        }
+        if let AnalysisKind::Rotor(RotorAnalysis::LimitCycles(l)) = &mut a.kind {
+            dofs.extend(l.response_dof.as_mut());
+        }
+        let (Some(m), Model::Rotor(r)) = (reduced, model) else {
+            continue;
+        };
+        let labels = r.rotor.dof_labels();
+        for d in dofs {
+            if *d >= labels.len() {
+                continue; // out of range: reported by the analysis's own check
+            }
+            *d = m.coordinate_of(*d).ok_or_else(|| {
+                let kept = m.coordinate_names().unwrap_or_default();
+                let kept: Vec<&str> = kept
+                    .iter()
+                    .map(String::as_str)
+                    .filter(|l| !l.starts_with("mode"))
+                    .collect();
+                src.at(
+                    &path!["analysis", i, "response_dof"],
+                    format!(
+                        "the reduction does not keep `{}`; expected one of its boundary DOFs \
+                         ({}), or that DOF added to `model.reduce.boundary`",
+                        labels[*d],
+                        kept.join(", ")
+                    ),
+                )
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// Most DOFs of a rotor whose dynamics analyses run on dense matrices (3000: 72 MB a matrix;
 /// larger rotors await the condensed harmonic balance).
 pub const MAX_DENSE_DOFS: usize = 3000;
 
 /// The composed model of a rotor for its dynamics analyses (`None` when the study has none;
-/// the elements and loads are checked either way).
+/// the elements and loads are checked either way), on the reduction `reduce` asks for (also
+/// returned) when there is one.
 fn compose_rotor(
     src: &Source<'_>,
     rotor: &crate::fe::Rotor,
     attached: &super::composed::Attached,
+    reduce: Option<&super::reduce::ReduceSpec>,
     wanted: bool,
-) -> Result<Option<MechanicalModel>, StudyError> {
+) -> Result<(Option<MechanicalModel>, Option<crate::reduce::ReducedRotor>), StudyError> {
     let map = super::composed::DofMap::rotor(rotor);
     let n = rotor.ndof();
-    if (wanted || !attached.is_empty()) && n > MAX_DENSE_DOFS {
+    if reduce.is_none() && (wanted || !attached.is_empty()) && n > MAX_DENSE_DOFS {
         return Err(src.at(
             &path!["model"],
             format!(
                 "harmonic balance and the time domain take a rotor of at most {MAX_DENSE_DOFS} \
-                 DOFs (dense matrices); this one has {n}: expected fewer elements, or only the \
-                 linear rotordynamic analyses"
+                 DOFs (dense matrices); this one has {n}: expected fewer elements, a `reduce` \
+                 table (Craig–Bampton), or only the linear rotordynamic analyses"
             ),
         ));
     }
     let (elements, loads) = super::composed::build(src, attached, &map, || rotor.mass().clone())?;
+    let reduced = reduce
+        .map(|spec| super::reduce::reduction(src, spec, rotor, &elements, &loads))
+        .transpose()?;
     // Film bearings enter the linear analyses through the rotor's equilibrium on them.
     let films = elements.iter().any(|e| e.film().is_some());
-    Ok((wanted || films).then(|| MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads)))
+    let dynamic = (wanted || films).then(|| match &reduced {
+        Some(r) => super::reduce::compose(r.clone(), elements, &loads),
+        None => MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads),
+    });
+    Ok((dynamic, reduced))
 }
 
 fn build_model(src: &Source<'_>, spec: &ModelSpec) -> Result<Model, StudyError> {

@@ -18,6 +18,8 @@ pub struct RossSpec {
     /// DOFs per node: `"lateral"` (default) or `"lateral_axial_torsional"` (ROSS's 6 DOF
     /// per node; the bearings' `kzz`, `czz` are kept).
     pub dofs: Option<String>,
+    /// The dynamics analyses' reduction (`reduce = { method, modes, boundary, speed }`).
+    pub reduce: Option<super::reduce::ReduceSpec>,
     /// Nonlinear elements and loads (`nonlinear = [...]`, `loads = [...]`).
     #[serde(skip)]
     pub attached: super::composed::Attached,

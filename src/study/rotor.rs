@@ -28,6 +28,8 @@ pub struct RotorSpec {
     /// DOFs per node: `"lateral"` (default: x, y, θx, θy) or `"lateral_axial_torsional"`
     /// (also z and θz).
     pub dofs: Option<String>,
+    /// The dynamics analyses' reduction (`reduce = { method, modes, boundary, speed }`).
+    pub reduce: Option<super::reduce::ReduceSpec>,
     /// Nonlinear elements and loads (`nonlinear = [...]`, `loads = [...]`).
     #[serde(skip)]
     pub attached: super::composed::Attached,
@@ -142,6 +144,8 @@ pub struct RotorModel {
     /// The composed model (the rotor with its nonlinear elements and loads, dense) for the
     /// dynamics analyses (harmonic balance, time domain), when the study has any.
     pub dynamic: Option<crate::models::MechanicalModel>,
+    /// The reduction `reduce` asks for (the dynamic model's structure), if any.
+    pub reduction: Option<crate::reduce::ReducedRotor>,
 }
 
 /// A disk from geometry (`width`, `outer_diameter`, `inner_diameter`) or from values
@@ -546,6 +550,7 @@ pub fn build(
             .any(|s| s.principal_second_moments.is_some()),
         loss_factors: loss.iter().any(|&l| l > 0.0).then_some(loss),
         dynamic: None,
+        reduction: None,
     })
 }
 

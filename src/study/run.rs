@@ -110,6 +110,8 @@ impl Summary {
 struct CsvStream<'a> {
     out: BufWriter<File>,
     ndof: usize,
+    /// The coordinates' names when they are not DOF indices (a reduced rotor).
+    names: Option<Vec<String>>,
     error: Option<std::io::Error>,
     progress: &'a mut dyn Observer,
 }
@@ -118,7 +120,10 @@ impl CsvStream<'_> {
     fn header(&mut self, parameter: &str) {
         let mut h = format!("{parameter},amplitude");
         for d in 0..self.ndof {
-            h.push_str(&format!(",amp_{d}"));
+            match &self.names {
+                Some(n) => h.push_str(&format!(",amp_{}", n[d])),
+                None => h.push_str(&format!(",amp_{d}")),
+            }
         }
         h.push_str(",stable\n");
         self.write(h.as_bytes());
@@ -372,6 +377,7 @@ fn run_response(
     let mut csv = CsvStream {
         out: BufWriter::new(file),
         ndof: model.ndof(),
+        names: model.coordinate_names(),
         error: None,
         progress,
     };

@@ -152,8 +152,10 @@ pub struct CommonSpec {
     /// Subharmonic order ν (default 1).
     #[serde(default = "default_subharmonic")]
     pub subharmonic: usize,
-    /// DOF whose amplitude is plotted (default 0).
-    #[serde(default)]
+    /// DOF whose amplitude is plotted (default 0: the first coordinate). Parsed as given
+    /// ([`UNSET_DOF`] when absent), then resolved to the model's coordinate (the place of a
+    /// kept DOF on a reduced rotor) before anything else sees it.
+    #[serde(default = "unset_dof")]
     pub response_dof: usize,
     /// Continuation options.
     #[serde(default)]
@@ -161,6 +163,13 @@ pub struct CommonSpec {
     /// HB condensed on the nonlinear DOFs (absent: when it pays).
     #[serde(default)]
     pub condense: Option<bool>,
+}
+
+/// `response_dof` when the study does not give it.
+pub const UNSET_DOF: usize = usize::MAX;
+
+fn unset_dof() -> usize {
+    UNSET_DOF
 }
 
 impl CommonSpec {

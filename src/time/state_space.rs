@@ -296,10 +296,19 @@ impl<S: SecondOrderSystem> FirstOrderSystem for StateSpace<S> {
         v
     }
 
+    /// `q0 … v0 …`, or a reduced model's coordinate names and their rates (`node4.x`, …,
+    /// `node4.x_dot`, …).
     fn state_names(&self) -> Vec<String> {
-        (0..self.n)
-            .map(|i| format!("q{i}"))
-            .chain((0..self.n).map(|i| format!("v{i}")))
-            .collect()
+        match self.sys.coordinate_names() {
+            Some(c) => c
+                .iter()
+                .cloned()
+                .chain(c.iter().map(|s| format!("{s}_dot")))
+                .collect(),
+            None => (0..self.n)
+                .map(|i| format!("q{i}"))
+                .chain((0..self.n).map(|i| format!("v{i}")))
+                .collect(),
+        }
     }
 }
