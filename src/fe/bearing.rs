@@ -182,6 +182,13 @@ impl AxialBearing {
         }
     }
 
+    /// Whether a coefficient depends on speed.
+    pub fn speed_dependent(&self) -> bool {
+        [&self.stiffness, &self.damping]
+            .iter()
+            .any(|c| matches!(c, Coefficient::Table(v) | Coefficient::Pchip(v) if v.len() > 1))
+    }
+
     /// `(kzz, czz)` at `speed` [rad/s].
     pub fn at(&self, speed: f64) -> (f64, f64) {
         (

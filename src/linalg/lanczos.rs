@@ -5,15 +5,21 @@
 //! Rayleigh–Ritz on the operator in the M-orthonormal Krylov basis V:
 //! (MV)ᵀ K⁻¹ M V y = θ y, λ = 1/θ, x = V y (on the operator, whose norm is 1/λ_min: K's own
 //! norm, the stiffest FE mode, ~1e19 on a rotor with short elements, would leave the low
-//! modes only a few digits). A Ritz pair has converged when ‖K⁻¹M x − θ x‖_M ≤ 1e-10 θ (its
-//! eigenvalue is then good to ~1e-20 relative to the gap, Parlett §11-5); the space grows by
-//! 8 vectors until the `count` lowest have, or it is the whole space (then the pairs are
-//! exact to rounding).
+//! modes only a few digits). A Ritz pair has converged when its residual is a backward error
+//! of 1e-9 of the operator, ‖K⁻¹M x − θ x‖_M ≤ 1e-9 θ_max (θ_max = 1/λ_min ≈ ‖K⁻¹M‖_M;
+//! the eigenvalue is then good to ~(1e-9 θ_max)²/gap, Parlett §11-5, the vector to 1e-9 over
+//! the relative gap: far below what a reduction basis needs); the space grows (by a quarter,
+//! at least 8 vectors) until the `count` lowest have, or it is the whole space (then the
+//! pairs are exact to rounding). The computed operator is M-symmetric only to ~ε·cond(K), so
+//! on a badly conditioned K the residuals stall (measured 2–5e-10 on a 20-span line shaft
+//! on 1e14 N/m pins): when the worst has not halved over two growths and is below 1e-6, the
+//! best pairs are returned ([`SymmetricModes::residual`] says how good they are).
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::Llt;
 use faer::sparse::SparseColMatRef;
-use faer::{Mat, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 /// The lowest eigenpairs found.
 #[derive(Clone, Debug)]
@@ -25,7 +31,16 @@ pub struct SymmetricModes {
     pub vectors: Mat<f64>,
     /// Dimension of the Krylov space it took.
     pub krylov: usize,
+    /// The worst backward error ‖K⁻¹M x − θ x‖_M / θ_max of the pairs (≤ 1e-9 unless the
+    /// residuals stalled; see the module documentation).
+    pub residual: f64,
 }
+
+/// The Ritz pairs are accepted at this backward error …
+const TOL: f64 = 1e-9;
+/// … or, once the residuals stall (no halving over [`STALL`] growths), at this one.
+const STALLED_TOL: f64 = 1e-6;
+const STALL: usize = 2;
 
 /// Why the lowest modes could not be found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -80,12 +95,14 @@ pub fn lowest_modes_factored(
             values: Vec::new(),
             vectors: Mat::zeros(n, 0),
             krylov: 0,
+            residual: 0.0,
         });
     }
     let mut space = Krylov::new(n, (2 * count + 8).min(n));
     let mut w = vec![0.0; n];
     let mut target = (2 * count + 8).min(n);
     let (mut seed, mut breakdowns) = (0usize, 0usize);
+    let (mut best, mut stall): (Option<SymmetricModes>, usize) = (None, 0);
     loop {
         while space.len() < target {
             // The next direction: K⁻¹ M v_j, or a fresh start (first, or after a breakdown).
@@ -94,9 +111,7 @@ pub fn lowest_modes_factored(
                 seed += 1;
             } else {
                 let j = space.len() - BLOCK;
-                w.iter_mut()
-                    .enumerate()
-                    .for_each(|(i, v)| *v = space.s[(i, j)]);
+                w.copy_from_slice(col(&space.s, j));
             }
             match space.push(&mut w, llt, mass) {
                 Some(true) => breakdowns = 0,
@@ -109,20 +124,49 @@ pub fn lowest_modes_factored(
                 None => return Err(LanczosError::NotPositiveDefinite),
             }
         }
-        if let Some(modes) = space.ritz(count, space.len() == n, mass) {
+        let exact = space.len() == n;
+        let modes = space.ritz(count, exact, mass);
+        if let Some(m) = &modes {
             // A rounding-level eigenvalue is a rigid-body motion K's factor did not catch.
-            let (tk, tm) = (trace(stiffness), trace(mass));
-            let lowest = modes.values[0];
-            if lowest.is_nan() || lowest <= 1e-12 * tk / tm {
+            let lowest = m.values[0];
+            if lowest.is_nan() || lowest <= 1e-12 * trace(stiffness) / trace(mass) {
                 return Err(LanczosError::NotPositiveDefinite);
             }
-            return Ok(modes);
         }
-        if space.len() == n {
+        let worst = modes.as_ref().map_or(f64::INFINITY, |m| m.residual);
+        if exact || worst <= TOL {
+            return modes.ok_or(LanczosError::NoConvergence);
+        }
+        let before = best.as_ref().map_or(f64::INFINITY, |b| b.residual);
+        if worst <= 0.5 * before {
+            stall = 0;
+        } else {
+            stall += 1;
+        }
+        if worst < before {
+            best = modes;
+        }
+        if stall >= STALL {
+            if let Some(b) = best.take().filter(|b| b.residual <= STALLED_TOL) {
+                return Ok(b);
+            }
             return Err(LanczosError::NoConvergence);
         }
-        target = (target + 8).min(n);
+        target = (target + (target / 4).max(8)).min(n);
     }
+}
+
+/// Column `j` of a column-major matrix as a slice.
+fn col(a: &Mat<f64>, j: usize) -> &[f64] {
+    a.col(j).try_as_col_major().expect("contiguous").as_slice()
+}
+
+/// Column `j` of a column-major matrix as a mutable slice.
+fn col_mut(a: &mut Mat<f64>, j: usize) -> &mut [f64] {
+    a.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("contiguous")
+        .as_slice_mut()
 }
 
 /// The sum of the diagonal entries.
@@ -149,16 +193,20 @@ fn start_vector(seed: usize, w: &mut [f64]) {
     }
 }
 
-/// The M-orthonormal basis V with M V and S = K⁻¹ M V kept beside it.
+/// The M-orthonormal basis V with M V and S = K⁻¹ M V kept beside it, and the Rayleigh–Ritz
+/// matrix T = sym((MV)ᵀ S) of the columns so far (grown, never recomputed).
 struct Krylov {
     v: Mat<f64>,
     mv: Mat<f64>,
     s: Mat<f64>,
     used: usize,
+    t: Mat<f64>,
+    /// Columns of `t` filled.
+    t_done: usize,
     /// Whether the last push broke down (its vector lay in the space already).
     broke: bool,
     scratch: Vec<f64>,
-    col: Mat<f64>,
+    coef: Mat<f64>,
 }
 
 impl Krylov {
@@ -168,9 +216,11 @@ impl Krylov {
             mv: Mat::zeros(n, cap),
             s: Mat::zeros(n, cap),
             used: 0,
+            t: Mat::zeros(0, 0),
+            t_done: 0,
             broke: false,
             scratch: vec![0.0; n],
-            col: Mat::zeros(n, 1),
+            coef: Mat::zeros(cap, 1),
         }
     }
 
@@ -178,25 +228,42 @@ impl Krylov {
         self.used
     }
 
-    /// M-orthogonalises `w` against the basis (twice) and appends it with its K⁻¹ M v;
-    /// `Some(false)` (nothing appended) when it lies in the space to rounding, `None` when
-    /// the solve is not finite.
+    /// M-orthogonalises `w` against the basis (classical Gram–Schmidt, twice) and appends it
+    /// with its K⁻¹ M v; `Some(false)` (nothing appended) when it lies in the space to
+    /// rounding, `None` when the solve is not finite.
     fn push(
         &mut self,
         w: &mut [f64],
         llt: &Llt<usize, f64>,
         mass: SparseColMatRef<'_, usize, f64>,
     ) -> Option<bool> {
-        let n = w.len();
+        let (n, m) = (w.len(), self.used);
         sparse_mul(mass, w, &mut self.scratch);
         let before = crate::linalg::dot(w, &self.scratch).max(0.0).sqrt();
+        if self.coef.nrows() < m {
+            self.coef
+                .resize_with(m.max(2 * self.coef.nrows()), 1, |_, _| 0.0);
+        }
         for _ in 0..2 {
-            for j in 0..self.used {
-                let c: f64 = (0..n).map(|i| self.mv[(i, j)] * w[i]).sum();
-                for i in 0..n {
-                    w[i] -= c * self.v[(i, j)];
-                }
-            }
+            let mut c = self.coef.as_mut().submatrix_mut(0, 0, m, 1);
+            let wm = MatRef::from_column_major_slice(w, n, 1);
+            matmul(
+                c.as_mut(),
+                Accum::Replace,
+                self.mv.subcols(0, m).transpose(),
+                wm,
+                1.0,
+                Par::Seq,
+            );
+            let wm = MatMut::from_column_major_slice_mut(w, n, 1);
+            matmul(
+                wm,
+                Accum::Add,
+                self.v.subcols(0, m),
+                c.as_ref(),
+                -1.0,
+                Par::Seq,
+            );
         }
         sparse_mul(mass, w, &mut self.scratch);
         let beta = crate::linalg::dot(w, &self.scratch).max(0.0).sqrt();
@@ -205,72 +272,92 @@ impl Krylov {
             return Some(false);
         }
         self.broke = false;
-        if self.used == self.v.ncols() {
-            let cap = (2 * self.used).min(n).max(self.used + 1);
-            for m in [&mut self.v, &mut self.mv, &mut self.s] {
-                m.resize_with(n, cap, |_, _| 0.0);
+        if m == self.v.ncols() {
+            let cap = (2 * m).min(n).max(m + 1);
+            for a in [&mut self.v, &mut self.mv, &mut self.s] {
+                a.resize_with(n, cap, |_, _| 0.0);
             }
         }
-        let j = self.used;
-        for i in 0..n {
-            self.v[(i, j)] = w[i] / beta;
-            self.mv[(i, j)] = self.scratch[i] / beta;
-            self.col[(i, 0)] = self.mv[(i, j)];
+        for (x, y) in col_mut(&mut self.v, m).iter_mut().zip(w.iter()) {
+            *x = y / beta;
         }
-        llt.solve_in_place(self.col.as_mut());
-        for i in 0..n {
-            self.s[(i, j)] = self.col[(i, 0)];
+        for (x, y) in col_mut(&mut self.mv, m).iter_mut().zip(&self.scratch) {
+            *x = y / beta;
         }
-        if !(0..n).all(|i| self.s[(i, j)].is_finite()) {
+        let (mv, s) = (&self.mv, &mut self.s);
+        col_mut(s, m).copy_from_slice(col(mv, m));
+        llt.solve_in_place(s.col_mut(m).as_mat_mut());
+        if !col(&self.s, m).iter().all(|x| x.is_finite()) {
             return None;
         }
         self.used += 1;
         Some(true)
     }
 
-    /// The `count` lowest Ritz pairs if they have converged (`exact`: the space is the whole
-    /// space, so they are the eigenpairs). Rayleigh–Ritz on the operator, T = (MV)ᵀ K⁻¹ M V
-    /// (θ = 1/λ, its norm 1/λ_min), not on K, whose norm (the stiffest FE mode) would cost
-    /// the low modes their digits; a pair has converged when ‖K⁻¹M x − θ x‖_M ≤ 1e-10 θ.
+    /// Grows T to the columns so far: T_ij = ½ (mv_iᵀ s_j + mv_jᵀ s_i) for the new j.
+    fn grow_t(&mut self) {
+        let (m, d) = (self.used, self.t_done);
+        if m == d {
+            return;
+        }
+        let mut t = Mat::zeros(m, m);
+        t.as_mut()
+            .submatrix_mut(0, 0, d, d)
+            .copy_from(self.t.as_ref());
+        let (mv, s) = (self.mv.subcols(0, m), self.s.subcols(0, m));
+        let a = mv.transpose() * s.subcols(d, m - d); // m × new
+        let b = mv.subcols(d, m - d).transpose() * s; // new × m
+        for j in d..m {
+            for i in 0..m {
+                let v = 0.5 * (a[(i, j - d)] + b[(j - d, i)]);
+                t[(i, j)] = v;
+                t[(j, i)] = v;
+            }
+        }
+        self.t = t;
+        self.t_done = m;
+    }
+
+    /// The `count` lowest Ritz pairs and their worst relative residual (`exact`: the space is
+    /// the whole space, so they are the eigenpairs). Rayleigh–Ritz on the operator,
+    /// T = (MV)ᵀ K⁻¹ M V (θ = 1/λ, its norm 1/λ_min), not on K, whose norm (the stiffest FE
+    /// mode) would cost the low modes their digits; the residual of a pair is the backward
+    /// error ‖K⁻¹M x − θ x‖_M / θ_max. `None` when T has no `count` positive eigenvalues.
     fn ritz(
         &mut self,
         count: usize,
         exact: bool,
         mass: SparseColMatRef<'_, usize, f64>,
     ) -> Option<SymmetricModes> {
+        self.grow_t();
         let (n, m) = (self.v.nrows(), self.used);
-        let v = self.v.subcols(0, m);
-        let (mv, s) = (self.mv.subcols(0, m), self.s.subcols(0, m));
-        let t = mv.transpose() * s;
-        let t = Mat::from_fn(m, m, |i, j| 0.5 * (t[(i, j)] + t[(j, i)]));
-        let eig = t.self_adjoint_eigen(Side::Lower).ok()?;
+        let eig = self.t.self_adjoint_eigen(Side::Lower).ok()?;
         let (theta, u) = (eig.S().column_vector(), eig.U());
         // Largest θ first.
         let mut order: Vec<usize> = (0..m).collect();
         order.sort_by(|&a, &b| theta[b].total_cmp(&theta[a]));
-        let mut values = Vec::with_capacity(count);
-        let mut vectors = Mat::zeros(n, count);
+        let order = &order[..count.min(m)];
+        if order.len() < count || order.iter().any(|&o| theta[o].is_nan() || theta[o] <= 0.0) {
+            return None;
+        }
+        let y = Mat::from_fn(m, count, |i, c| u[(i, order[c])]);
+        let mut vectors = self.v.subcols(0, m) * &y;
+        let sy = self.s.subcols(0, m) * &y;
         let mut r = vec![0.0; n];
-        for (c, &o) in order.iter().take(count).enumerate() {
+        let mut residual = 0.0f64;
+        let mut values = Vec::with_capacity(count);
+        for (c, &o) in order.iter().enumerate() {
             let th = theta[o];
-            if th.is_nan() || th <= 0.0 {
-                return None;
-            }
-            let y = u.col(o);
-            let x = v * y;
-            let sx = s * y;
-            for i in 0..n {
-                r[i] = sx[i] - th * x[i];
+            let x = col_mut(&mut vectors, c);
+            for ((ri, si), xi) in r.iter_mut().zip(col(&sy, c)).zip(x.iter()) {
+                *ri = si - th * xi;
             }
             sparse_mul(mass, &r, &mut self.scratch);
-            let res = crate::linalg::dot(&r, &self.scratch).max(0.0).sqrt();
-            if !exact && (res.is_nan() || res > 1e-10 * th) {
-                return None;
-            }
+            let res = crate::linalg::dot(&r, &self.scratch).max(0.0).sqrt() / theta[order[0]];
+            residual = residual.max(if res.is_nan() { f64::INFINITY } else { res });
             let big = (0..n).fold(0usize, |b, i| if x[i].abs() > x[b].abs() { i } else { b });
-            let sign = if x[big] < 0.0 { -1.0 } else { 1.0 };
-            for i in 0..n {
-                vectors[(i, c)] = sign * x[i];
+            if x[big] < 0.0 {
+                x.iter_mut().for_each(|v| *v = -*v);
             }
             values.push(1.0 / th);
         }
@@ -278,6 +365,7 @@ impl Krylov {
             values,
             vectors,
             krylov: m,
+            residual: if exact { 0.0 } else { residual },
         })
     }
 }

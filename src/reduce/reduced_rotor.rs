@@ -26,12 +26,15 @@ pub struct ReducedRotor {
     /// Labels of the physical DOFs.
     physical: Vec<String>,
     mass: Mat<f64>,
+    /// The speed-independent stiffness: the shaft's K₀ and the constant bearings'.
     stiffness0: Mat<f64>,
     gyroscopic: Mat<f64>,
-    internal_damping: Mat<f64>,
+    /// The speed-independent damping: the stationary C₀ and the constant bearings'.
+    damping0: Mat<f64>,
     circulatory: Mat<f64>,
+    /// The speed-dependent bearings (tables), with the rows D of their relative motion.
     bearings: Vec<(Bearing, Mat<f64>)>,
-    axial: Vec<(AxialBearing, Vec<f64>)>,
+    axial: Vec<(AxialBearing, Mat<f64>)>,
     speed: f64,
     damping_now: Mat<f64>,
     stiffness_now: Mat<f64>,
@@ -88,7 +91,7 @@ impl ReducedRotor {
                 .map(|j| dofs.iter().map(|&(q, s)| s * t[(q, j)]).sum())
                 .collect()
         };
-        let bearings = rotor
+        let bearings: Vec<(Bearing, Mat<f64>)> = rotor
             .bearings()
             .iter()
             .map(|b| {
@@ -105,7 +108,7 @@ impl ReducedRotor {
                 (b.clone(), Mat::from_fn(2, r, |i, j| d[i][j]))
             })
             .collect();
-        let axial = rotor
+        let axial: Vec<(AxialBearing, Mat<f64>)> = rotor
             .axial_bearings()
             .iter()
             .map(|b| {
@@ -113,17 +116,35 @@ impl ReducedRotor {
                 if let Some(o) = b.to_node {
                     at.push((rotor.dof(o, Dof::Z), -1.0));
                 }
-                (b.clone(), rows(&at))
+                (b.clone(), Mat::from_fn(1, r, |_, j| rows(&at)[j]))
             })
             .collect();
+        // Constant bearings are folded into the speed-independent parts once.
+        let (mut stiffness0, mut damping0) = (
+            project(RotorPart::Stiffness),
+            project(RotorPart::InternalDamping),
+        );
+        let (bearings, fixed): (Vec<_>, Vec<_>) =
+            bearings.into_iter().partition(|(b, _)| b.speed_dependent());
+        for (b, d) in &fixed {
+            add_projected(&mut stiffness0, d, &b.stiffness_at(0.0));
+            add_projected(&mut damping0, d, &b.damping_at(0.0));
+        }
+        let (axial, fixed): (Vec<_>, Vec<_>) =
+            axial.into_iter().partition(|(b, _)| b.speed_dependent());
+        for (b, d) in &fixed {
+            let (kz, cz) = b.at(0.0);
+            add_projected(&mut stiffness0, d, &[[kz]]);
+            add_projected(&mut damping0, d, &[[cz]]);
+        }
         let mut out = ReducedRotor {
             method,
             labels,
             physical,
             mass: project(RotorPart::Mass),
-            stiffness0: project(RotorPart::Stiffness),
+            stiffness0,
             gyroscopic: project(RotorPart::Gyroscopic),
-            internal_damping: project(RotorPart::InternalDamping),
+            damping0,
             circulatory: project(RotorPart::Circulatory),
             bearings,
             axial,
@@ -199,44 +220,22 @@ impl ReducedRotor {
         }
         self.speed = speed;
         let r = self.ndof();
-        for i in 0..r {
-            for j in 0..r {
-                self.damping_now[(i, j)] =
-                    self.internal_damping[(i, j)] + speed * self.gyroscopic[(i, j)];
+        for j in 0..r {
+            for i in 0..r {
+                self.damping_now[(i, j)] = self.damping0[(i, j)] + speed * self.gyroscopic[(i, j)];
                 self.stiffness_now[(i, j)] =
                     self.stiffness0[(i, j)] + speed * self.circulatory[(i, j)];
             }
         }
         let (c, k) = (&mut self.damping_now, &mut self.stiffness_now);
         for (b, d) in &self.bearings {
-            let (kb, cb) = (b.stiffness_at(speed), b.damping_at(speed));
-            for a in 0..2 {
-                for e in 0..2 {
-                    let (kv, cv) = (kb[a][e], cb[a][e]);
-                    if kv == 0.0 && cv == 0.0 {
-                        continue;
-                    }
-                    for i in 0..r {
-                        let di = d[(a, i)];
-                        if di == 0.0 {
-                            continue;
-                        }
-                        for j in 0..r {
-                            k[(i, j)] += di * kv * d[(e, j)];
-                            c[(i, j)] += di * cv * d[(e, j)];
-                        }
-                    }
-                }
-            }
+            add_projected(k, d, &b.stiffness_at(speed));
+            add_projected(c, d, &b.damping_at(speed));
         }
         for (b, d) in &self.axial {
             let (kz, cz) = b.at(speed);
-            for i in 0..r {
-                for j in 0..r {
-                    k[(i, j)] += d[i] * kz * d[j];
-                    c[(i, j)] += d[i] * cz * d[j];
-                }
-            }
+            add_projected(k, d, &[[kz]]);
+            add_projected(c, d, &[[cz]]);
         }
     }
 
@@ -268,4 +267,26 @@ fn project(a: &Triplets, t: &Mat<f64>) -> Mat<f64> {
     }
     let p = t.transpose() * at;
     Mat::from_fn(r, r, |i, j| p[(i, j)])
+}
+
+/// a += Dᵀ B D for the p × r rows D of an element's relative motion and its p × p
+/// coefficients B.
+fn add_projected<const P: usize>(a: &mut Mat<f64>, d: &Mat<f64>, b: &[[f64; P]; P]) {
+    let r = a.nrows();
+    for (e, be) in b.iter().enumerate() {
+        for (f, &v) in be.iter().enumerate() {
+            if v == 0.0 {
+                continue;
+            }
+            for j in 0..r {
+                let dj = v * d[(f, j)];
+                if dj == 0.0 {
+                    continue;
+                }
+                for i in 0..r {
+                    a[(i, j)] += d[(e, i)] * dj;
+                }
+            }
+        }
+    }
 }
