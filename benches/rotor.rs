@@ -414,12 +414,66 @@ fn film_bearings(c: &mut Criterion) {
     g.finish();
 }
 
+/// Craig–Bampton bases (static constraint modes and fixed-interface modes by block Lanczos
+/// on one sparse Cholesky factor of K_ii) and the projection of every rotor part: the
+/// 8004-DOF line shaft to 20 coordinates (mid-span x, y of the first two spans + 16 modes)
+/// and to 84 (+ 80 modes, the first band of its 20 spans and more); ROSS's compressor
+/// (224 lateral DOF) to 20 (the bearings' x, y + 16 modes).
+fn reduction(c: &mut Criterion) {
+    use whirl::fe::Dof;
+    use whirl::reduce::{Method, ReducedRotor};
+    whirl::linalg::init_single_threaded();
+    let mut g = c.benchmark_group("craig_bampton");
+    g.sample_size(10);
+    let shaft = line_shaft(20);
+    let mid: Vec<usize> = [50, 150]
+        .iter()
+        .flat_map(|&n| [shaft.dof(n, Dof::X), shaft.dof(n, Dof::Y)])
+        .collect();
+    for modes in [16, 80] {
+        g.bench_function(format!("line_shaft_8004_dof_to_{}", modes + 4), |b| {
+            b.iter(|| {
+                black_box(ReducedRotor::new(
+                    &shaft,
+                    Method::CraigBampton,
+                    &mid,
+                    modes,
+                    0.0,
+                ))
+            })
+        });
+    }
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/ross/compressor_example.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let comp = whirl::fe::ross::load_with(path, &text, whirl::fe::DofSet::Lateral).unwrap();
+    let ends: Vec<usize> = [7, 48]
+        .iter()
+        .flat_map(|&n| [comp.dof(n, Dof::X), comp.dof(n, Dof::Y)])
+        .collect();
+    g.bench_function("ross_compressor_224_dof_to_20", |b| {
+        b.iter(|| {
+            black_box(ReducedRotor::new(
+                &comp,
+                Method::CraigBampton,
+                &ends,
+                16,
+                0.0,
+            ))
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     rotor,
     benches,
     ross_compressor,
     large_rotors,
     nonlinear_rotors,
-    film_bearings
+    film_bearings,
+    reduction
 );
 criterion_main!(rotor);

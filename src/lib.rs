@@ -46,6 +46,7 @@ pub mod linalg;
 pub mod modal;
 pub mod models;
 pub mod nan_json;
+pub mod nnm;
 pub mod plot;
 pub mod reduce;
 pub mod study;

@@ -351,3 +351,70 @@ fn bad_reductions_are_located_errors() {
     ];
     support::assert_rejected(&cases);
 }
+
+/// `whirl run` on `text` (a study whose `file` keys resolve from the studies folder): the
+/// (speed, amplitude) points of its analysis `speed_response`, in speed order.
+fn speed_response(text: &str) -> Vec<(f64, f64)> {
+    let dir = format!("{}/studies", env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(
+        &file,
+        text.replace("\"../tests/", &format!("\"{dir}/../tests/")),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(&file, &out);
+    assert_eq!(code, Some(0), "{err}");
+    let csv = std::fs::read_to_string(out.join("speed_response.csv")).unwrap();
+    let mut pts: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut f = l.split(',').map(|v| v.parse::<f64>().unwrap());
+            (f.next().unwrap(), f.next().unwrap())
+        })
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts
+}
+
+/// Linear interpolation of sorted points at `x`.
+fn interpolate(pts: &[(f64, f64)], x: f64) -> f64 {
+    let i = pts.partition_point(|p| p.0 < x).clamp(1, pts.len() - 1);
+    let ((a, ya), (b, yb)) = (pts[i - 1], pts[i]);
+    ya + (yb - ya) * (x - a) / (b - a)
+}
+
+/// studies/ross_compressor_rub_reduced.toml against studies/ross_compressor_rub_speed.toml:
+/// the same rubbing compressor (224 DOF, bearing and seal tables in speed) by harmonic
+/// balance on its Craig–Bampton reduction and on the full FE model (condensed exactly on
+/// the rubs, equal to the full balance to 1e-9: tests/condensed_hb.rs). The synchronous
+/// response through the first critical speed converges to the full one as fixed-interface
+/// modes are added: the largest gap at the full curve's points, over its peak, is below 1e-2
+/// at 16 modes and 3e-3 at the study's 32 (measured 3.5e-3 and 9.9e-4, part of it the linear
+/// interpolation between the reduced curve's own points, ~13 rad/s apart).
+#[test]
+fn reduced_compressor_rub_response_converges_to_the_full_models() {
+    let dir = format!("{}/studies", env!("CARGO_MANIFEST_DIR"));
+    let read = |f: &str| std::fs::read_to_string(format!("{dir}/{f}")).unwrap();
+    let full = speed_response(&read("ross_compressor_rub_speed.toml"));
+    let peak = full.iter().map(|p| p.1).fold(0.0, f64::max);
+    let reduced = read("ross_compressor_rub_reduced.toml");
+    let mut last = f64::INFINITY;
+    for (modes, tol) in [(16, 1e-2), (32, 3e-3)] {
+        let text = reduced.replace("modes = 32", &format!("modes = {modes}"));
+        let red = speed_response(&text);
+        let gap = full
+            .iter()
+            .map(|&(s, a)| (interpolate(&red, s) - a).abs())
+            .fold(0.0, f64::max)
+            / peak;
+        println!(
+            "{modes} modes: {} points, gap {gap:.2e} of the peak {peak:.3e} m",
+            red.len()
+        );
+        assert!(gap < tol && gap < last, "{modes} modes: {gap:e}");
+        last = gap;
+    }
+}

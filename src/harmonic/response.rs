@@ -62,6 +62,9 @@ pub struct ResponseCurve {
     pub omega: Option<f64>,
     /// The DOF whose amplitude is plotted.
     pub response_dof: usize,
+    /// Its name when the model names its coordinates (`node4.x` on a reduced rotor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub response_label: Option<String>,
     /// Number of DOFs.
     pub ndof: usize,
     /// Highest harmonic H.
@@ -145,6 +148,7 @@ pub fn curve_from_branch(
         parameter: branch.parameter,
         omega,
         response_dof,
+        response_label: None,
         ndof: n,
         harmonics: hb.harmonics,
         subharmonic: hb.subharmonic,

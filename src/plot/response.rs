@@ -172,7 +172,10 @@ impl Figure for ResponseFigure<'_> {
                 _ => format!("Continuation in {}", curve.parameter),
             },
             x_desc: super::time::axis_name(&curve.parameter),
-            y_desc: format!("max |q{}| [m]", curve.response_dof),
+            y_desc: match &curve.response_label {
+                Some(l) => format!("max |{l}| [m]"),
+                None => format!("max |q{}| [m]", curve.response_dof),
+            },
             x,
             y,
         };
@@ -360,6 +363,7 @@ mod tests {
             parameter: parameter.into(),
             omega: None,
             response_dof: 0,
+            response_label: None,
             ndof: 1,
             harmonics: 3,
             subharmonic: 1,

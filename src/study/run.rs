@@ -386,8 +386,11 @@ fn run_response(
         csv: &mut csv,
         response_dof: a.common.response_dof,
     };
+    let label = model
+        .coordinate_names()
+        .and_then(|n| n.get(a.common.response_dof).cloned());
     let mut model = model.clone();
-    let curve = match order {
+    let mut curve = match order {
         Some(order) => crate::harmonic::response::continue_in_speed(
             model,
             &a.harmonic(),
@@ -417,6 +420,7 @@ fn run_response(
             )
         }
     };
+    curve.response_label = label;
     finish_curve(name, out, (&csv_path, csv.error.take()), curve, earlier)
 }
 

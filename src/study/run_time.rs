@@ -659,6 +659,7 @@ fn shooting(
         parameter: s.parameter.clone(),
         omega: if param.is_omega() { None } else { omega },
         response_dof: component,
+        response_label: None,
         ndof: n,
         harmonics: 0,
         subharmonic: s.subharmonic,

@@ -619,6 +619,7 @@ pub fn limit_cycles<M: SecondOrderSystem + Clone>(
         parameter: "speed".into(),
         omega: None,
         response_dof,
+        response_label: None,
         ndof: n,
         harmonics: 0,
         subharmonic: 1,

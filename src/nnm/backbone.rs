@@ -1,0 +1,409 @@
+//! NNM backbones by continuation (Kerschen, Peeters, Golinval & Vakakis 2009, *Mech. Syst.
+//! Signal Process.* 23, 170–194; Peeters et al. 2009, same issue, 195–216): the free periodic
+//! orbits of an undamped, unforced model M q̈ + K q + f(q) = 0 form, near each linear mode j,
+//! a one-parameter family whose frequency ω varies with the energy E. Harmonic balance with
+//! ω an unknown and a phase condition (the sine coefficient of the first harmonic of one DOF
+//! vanishes) leaves the family's Jacobian singular along the family itself; the unfolding of
+//! Muñoz-Almaraz, Freire, Galán, Doedel & Vanderbauwhede (2003, *Physica D* 181, 1–38) adds a
+//! damping term ε·(a damping parameter of the model) as an unknown: the energy it would
+//! dissipate over a period, ε ∮ q̇ᵀ D q̇ dt, must vanish on a periodic orbit, so ε = 0 on
+//! every solution and the extended system is regular. The family is then continued in ω by
+//! the same PALC engine as every branch, each point's E = ½ q̇ᵀMq̇ + ½ qᵀKq + ∫₀¹ f(sq)·q ds
+//! at t = 0 (the elements' potential by 8-point Gauss–Legendre along the straight path).
+
+use crate::continuation::{ContinuationOptions, Palc, StepOutcome};
+use crate::harmonic::{HarmonicBalance, HarmonicOptions};
+use crate::linalg::{Lu, C64};
+use crate::system::{Context, Observer, ParamId, Residual, SecondOrderSystem, Status};
+use faer::reborrow::ReborrowMut;
+use faer::MatMut;
+
+/// Why a backbone cannot start.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BackboneError {
+    /// The model has damping or a harmonic excitation.
+    #[error("a backbone is the free orbits of an undamped, unforced model; this one is {0}")]
+    NotConservative(&'static str),
+    /// The linear mode asked for does not exist.
+    #[error("expected a mode between 1 and {count}, found {mode}")]
+    NoMode {
+        /// Mode asked for (1-based).
+        mode: usize,
+        /// Modes the model has.
+        count: usize,
+    },
+    /// The unfolding parameter is not one of the model's.
+    #[error("the model has no parameter `{0}` to unfold the family with")]
+    NoParameter(String),
+    /// The first orbit near the linear mode was not found.
+    #[error("no periodic orbit found near the linear mode at amplitude {0:e}")]
+    NoStart(f64),
+}
+
+/// One orbit of a backbone.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BackbonePoint {
+    /// Base frequency ω [rad/s].
+    pub frequency: f64,
+    /// Energy E [J] (for SI models).
+    pub energy: f64,
+    /// Displacement of the phase DOF at t = 0, its turning point for a symmetric orbit [m].
+    pub amplitude: f64,
+    /// Hill stability (the two multipliers at +1 of the family removed), when computed.
+    pub stable: Option<bool>,
+    /// q(0) of the orbit, every DOF.
+    pub initial_displacement: Vec<f64>,
+    /// q̇(0) of the orbit, every DOF.
+    pub initial_velocity: Vec<f64>,
+    /// The unfolding parameter ε (zero to rounding: a check of the solution).
+    pub unfolding: f64,
+    /// The harmonic coefficients (the balance's layout).
+    pub coefficients: Vec<f64>,
+}
+
+/// A backbone: the family of free orbits continued from a linear mode.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Backbone {
+    /// The linear mode it starts from (1-based) and its natural frequency [rad/s].
+    pub mode: usize,
+    /// Natural frequency of the linear mode [rad/s].
+    pub linear_frequency: f64,
+    /// The DOF of the phase condition (the mode's largest entry).
+    pub phase_dof: usize,
+    /// Orbits in the order they were continued.
+    pub points: Vec<BackbonePoint>,
+    /// How the continuation ended.
+    pub status: Status,
+}
+
+/// HB with x = [u, ε·scale] at the parameter ω: [R(u; ω, ε); s₁,ⱼ] = 0.
+struct Family<S: SecondOrderSystem> {
+    hb: HarmonicBalance<S>,
+    phase: usize,
+    eps_scale: f64,
+    scratch: Vec<f64>,
+}
+
+impl<S: SecondOrderSystem> Family<S> {
+    fn eps(&self, x: &[f64]) -> f64 {
+        x[self.hb.dim()] / self.eps_scale
+    }
+}
+
+impl<S: SecondOrderSystem> Residual for Family<S> {
+    fn dim(&self) -> usize {
+        self.hb.dim() + 1
+    }
+
+    fn residual_into(&mut self, x: &[f64], w: f64, out: &mut [f64]) {
+        let nd = self.hb.dim();
+        self.hb.omega = w;
+        let e = self.eps(x);
+        self.hb.residual_into(&x[..nd], e, &mut out[..nd]);
+        out[nd] = x[self.phase];
+    }
+
+    fn jacobian_into(&mut self, x: &[f64], w: f64, mut jac: MatMut<'_, f64>) {
+        let nd = self.hb.dim();
+        self.hb.omega = w;
+        let e = self.eps(x);
+        self.hb
+            .jacobian_into(&x[..nd], e, jac.rb_mut().submatrix_mut(0, 0, nd, nd));
+        let mut col = std::mem::take(&mut self.scratch);
+        self.hb.dfdp_into(&x[..nd], e, &mut col);
+        for (i, v) in col.iter().enumerate() {
+            jac[(i, nd)] = v / self.eps_scale;
+        }
+        self.scratch = col;
+        for j in 0..=nd {
+            jac[(nd, j)] = 0.0;
+        }
+        jac[(nd, self.phase)] = 1.0;
+    }
+
+    /// ∂/∂ω by central differences (the balance's own ω derivative is not exposed here).
+    fn dfdp_into(&mut self, x: &[f64], w: f64, out: &mut [f64]) {
+        let nd = self.hb.dim();
+        let h = 1e-7 * w.abs().max(1e-3);
+        let e = self.eps(x);
+        let mut minus = std::mem::take(&mut self.scratch);
+        self.hb.omega = w + h;
+        self.hb.residual_into(&x[..nd], e, &mut out[..nd]);
+        self.hb.omega = w - h;
+        self.hb.residual_into(&x[..nd], e, &mut minus);
+        for (o, m) in out[..nd].iter_mut().zip(&minus) {
+            *o = (*o - m) / (2.0 * h);
+        }
+        out[nd] = 0.0;
+        self.hb.omega = w;
+        self.scratch = minus;
+    }
+
+    fn prefers_newton(&self) -> bool {
+        self.hb.prefers_newton()
+    }
+
+    /// Hill's multipliers less the family's two at +1 (time shift and the family itself).
+    fn floquet_multipliers(&mut self, x: &[f64], w: f64) -> Option<Vec<C64>> {
+        let nd = self.hb.dim();
+        self.hb.omega = w;
+        let e = self.eps(x);
+        let mut m = self.hb.floquet_multipliers(&x[..nd], e)?;
+        for _ in 0..2 {
+            let one = C64::new(1.0, 0.0);
+            let i = (0..m.len())
+                .min_by(|&a, &b| (m[a] - one).norm().total_cmp(&(m[b] - one).norm()))?;
+            m.remove(i);
+        }
+        // A conservative orbit's multipliers lie on the unit circle when it is stable:
+        // pulled onto it within rounding so that "stable" means no multiplier outside.
+        for z in m.iter_mut() {
+            let r = z.norm();
+            if (r - 1.0).abs() < 1e-6 {
+                *z /= r;
+            }
+        }
+        Some(m)
+    }
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1], 8 points.
+const GAUSS8: [(f64, f64); 8] = [
+    (0.019855071751231856, 0.05061426814518809),
+    (0.10166676129318658, 0.11119051722668723),
+    (0.2372337950418355, 0.1568533229389437),
+    (0.4082826787521751, 0.181341891689181),
+    (0.591717321247825, 0.181341891689181),
+    (0.7627662049581645, 0.1568533229389437),
+    (0.8983332387068135, 0.11119051722668723),
+    (0.9801449282487682, 0.05061426814518809),
+];
+
+/// E = ½ vᵀMv + ½ qᵀKq + ∫₀¹ f(sq, 0)·q ds.
+fn energy<S: SecondOrderSystem>(m: &S, q: &[f64], v: &[f64]) -> f64 {
+    let n = q.len();
+    let quad = |a: &faer::Mat<f64>, x: &[f64]| -> f64 {
+        (0..n)
+            .map(|i| x[i] * (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>())
+            .sum()
+    };
+    let ctx = Context::of(m, 0.0, 0.0);
+    let zero = vec![0.0; n];
+    let (mut f, mut qs) = (vec![0.0; n], vec![0.0; n]);
+    let mut potential = 0.0;
+    for (s, w) in GAUSS8 {
+        qs.iter_mut().zip(q).for_each(|(a, b)| *a = s * b);
+        f.iter_mut().for_each(|x| *x = 0.0);
+        m.nonlinear_force_into(&ctx, &qs, &zero, &mut f);
+        potential += w * f.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
+    }
+    0.5 * quad(m.mass(), v) + 0.5 * quad(m.stiffness(), q) + potential
+}
+
+/// Where a backbone starts and stops.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BackboneRange {
+    /// The amplitude of the first orbit at the mode's largest DOF [m].
+    pub start_amplitude: f64,
+    /// The family stops when it leaves [lo, hi] in ω [rad/s] …
+    pub frequency: (f64, f64),
+    /// … or passes this energy [J].
+    pub energy: f64,
+}
+
+/// The backbone of linear mode `mode` (1-based, by increasing frequency) of the undamped,
+/// unforced `model`, continued in ω from the linear frequency (up for a hardening family,
+/// down for a softening one) by harmonic balance with `hb_opts` within `range`, unfolded by
+/// the model's damping parameter `unfolding(j)` for the phase DOF j (e.g. `damping[j][j]`:
+/// any positive semi-definite damping the mode moves).
+pub fn backbone<S: SecondOrderSystem + Clone>(
+    model: &S,
+    hb_opts: &HarmonicOptions,
+    opts: &ContinuationOptions,
+    mode: usize,
+    unfolding: impl Fn(usize) -> ParamId,
+    range: &BackboneRange,
+    observer: &mut dyn Observer,
+) -> Result<Backbone, BackboneError> {
+    let n = model.ndof();
+    if model
+        .damping()
+        .col_iter()
+        .any(|c| c.iter().any(|&v| v != 0.0))
+    {
+        return Err(BackboneError::NotConservative("damped"));
+    }
+    let forced = model
+        .forcing()
+        .iter()
+        .any(|h| h.harmonic > 0 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0));
+    if forced {
+        return Err(BackboneError::NotConservative("harmonically forced"));
+    }
+    let pairs =
+        crate::modal::modal::dense_eigenpairs(model.mass(), model.damping(), model.stiffness(), n)
+            .map_err(|_| BackboneError::NoMode { mode, count: 0 })?;
+    if mode == 0 || mode > pairs.len() {
+        return Err(BackboneError::NoMode {
+            mode,
+            count: pairs.len(),
+        });
+    }
+    let (lambda, phi) = &pairs[mode - 1];
+    let w0 = lambda.im;
+    let j = (0..n)
+        .max_by(|&a, &b| phi[a].norm().total_cmp(&phi[b].norm()))
+        .expect("a model has DOFs");
+    let turn = phi[j].conj() / phi[j].norm();
+    let phi: Vec<f64> = phi.iter().map(|z| (*z * turn / phi[j].norm()).re).collect();
+    let hb_opts = HarmonicOptions {
+        condense: Some(false),
+        ..hb_opts.clone()
+    };
+    let unfolding = unfolding(j);
+    if model.resolve_param(&unfolding).is_none() {
+        return Err(BackboneError::NoParameter(unfolding.0.clone()));
+    }
+    let hb = HarmonicBalance::new(model.clone(), &hb_opts, unfolding, w0);
+    let nd = hb.dim();
+    let phase = hb
+        .unknown_index(2, j)
+        .expect("the sine of the first harmonic");
+    let amp_index = hb
+        .unknown_index(1, j)
+        .expect("the cosine of the first harmonic");
+    let a = range.start_amplitude;
+    let mut x = vec![0.0; nd + 1];
+    for (d, p) in phi.iter().enumerate() {
+        if let Some(i) = hb.unknown_index(1, d) {
+            x[i] = a * p;
+        }
+    }
+    // ε scaled to the size of the coefficients: ε ~ (force / velocity) = M ω.
+    let eps_scale = a / (model.mass()[(j, j)].abs().max(f64::MIN_POSITIVE) * w0);
+    let mut fam = Family {
+        hb,
+        phase,
+        eps_scale,
+        scratch: vec![0.0; nd],
+    };
+    let (x1, w1) = first_orbit(&mut fam, x, w0, amp_index, a).ok_or(BackboneError::NoStart(a))?;
+    let mut opts = opts.clone();
+    if opts.state_scale == 0.0 {
+        opts.state_scale = a;
+    }
+    let h = fam.hb.harmonics();
+    let layout: Vec<Vec<Option<usize>>> = (0..n)
+        .map(|d| (0..=2 * h).map(|b| fam.hb.unknown_index(b, d)).collect())
+        .collect();
+    let (lo, hi) = range.frequency;
+    let end = if w1 >= w0 { hi } else { lo };
+    let mut palc = Palc::new(&mut fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
+    let mut outcome = palc.init(x1);
+    let mut energies = Vec::new();
+    loop {
+        // Energies of the points added since the last look; past the limit the family stops.
+        let fresh: Vec<f64> = palc.branch.points[energies.len()..]
+            .iter()
+            .map(|p| {
+                let (q, v) = initial_state(&layout, &p.state, p.parameter);
+                energy(model, &q, &v)
+            })
+            .collect();
+        energies.extend(fresh);
+        if energies.last().is_some_and(|&e| e > range.energy) {
+            palc.branch.status = Status::Success;
+            break;
+        }
+        if let StepOutcome::Done(_) = outcome {
+            break;
+        }
+        outcome = palc.step();
+    }
+    let branch = palc.branch;
+    let points = branch
+        .points
+        .iter()
+        .zip(&energies)
+        .map(|(p, &energy)| {
+            let u = &p.state[..nd];
+            let (q, v) = initial_state(&layout, u, p.parameter);
+            BackbonePoint {
+                frequency: p.parameter,
+                energy,
+                amplitude: q[j],
+                stable: p.stable,
+                initial_displacement: q,
+                initial_velocity: v,
+                unfolding: p.state.get(nd).map_or(f64::NAN, |e| e / eps_scale),
+                coefficients: u.to_vec(),
+            }
+        })
+        .collect();
+    Ok(Backbone {
+        mode,
+        linear_frequency: w0,
+        phase_dof: j,
+        points,
+        status: branch.status,
+    })
+}
+
+/// q(0) = Σ c_k and q̇(0) = Σ k ω s_k of the coefficients `u` (`layout[d][b]`: the index of
+/// DOF d's block b, 0 the mean, 2k − 1 and 2k harmonic k's cosine and sine).
+fn initial_state(layout: &[Vec<Option<usize>>], u: &[f64], w: f64) -> (Vec<f64>, Vec<f64>) {
+    let c = |d: usize, b: usize| layout[d][b].map_or(0.0, |i| u[i]);
+    let h = (layout.first().map_or(1, Vec::len) - 1) / 2;
+    layout
+        .iter()
+        .enumerate()
+        .map(|(d, _)| {
+            let q = c(d, 0) + (1..=h).map(|k| c(d, 2 * k - 1)).sum::<f64>();
+            let v = (1..=h).map(|k| k as f64 * w * c(d, 2 * k)).sum::<f64>();
+            (q, v)
+        })
+        .unzip()
+}
+
+/// Newton on [R; s₁,ⱼ; c₁,ⱼ − a] in (u, ε, ω): the orbit of amplitude `a` near the guess.
+fn first_orbit<S: SecondOrderSystem>(
+    fam: &mut Family<S>,
+    mut x: Vec<f64>,
+    mut w: f64,
+    amp_index: usize,
+    a: f64,
+) -> Option<(Vec<f64>, f64)> {
+    let nd = fam.hb.dim();
+    let m = nd + 2;
+    let mut lu = Lu::new(m);
+    let mut f = vec![0.0; m];
+    let mut col = vec![0.0; nd + 1];
+    for _ in 0..100 {
+        fam.residual_into(&x, w, &mut f[..nd + 1]);
+        f[nd + 1] = x[amp_index] - a;
+        {
+            let mut jac = lu.storage_mut();
+            jac.fill(0.0);
+            fam.jacobian_into(&x, w, jac.rb_mut().submatrix_mut(0, 0, nd + 1, nd + 1));
+            fam.dfdp_into(&x, w, &mut col);
+            for (i, v) in col.iter().enumerate() {
+                jac[(i, nd + 1)] = *v;
+            }
+            jac[(nd + 1, amp_index)] = 1.0;
+        }
+        lu.factor_stored();
+        lu.solve_in_place(&mut f);
+        if !f.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        for (xi, d) in x.iter_mut().zip(&f) {
+            *xi -= d;
+        }
+        w -= f[nd + 1];
+        let step = f[..nd + 1].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        if step <= 1e-12 * a.abs() {
+            return Some((x, w));
+        }
+    }
+    None
+}
