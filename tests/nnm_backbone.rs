@@ -24,7 +24,7 @@ fn elliptic_k(m: f64) -> f64 {
 /// Brennan, *The Duffing Equation*, 2011, §2.2). Its backbone by HB (H = 15: cn's Fourier
 /// coefficients fall as the nome q^k, q ≈ m/16, so the truncation is far below 1e-12)
 /// continued from the linear mode ω = 1 to ω = 2 (A up to 2.87, m up to 0.40) lies on the
-/// closed form to 1e-8 relative at every point (measured 1.4e-11); the unfolding parameter stays at rounding,
+/// closed form to 1e-8 relative at every point (measured 2.0e-11); the unfolding parameter stays at rounding,
 /// every orbit is stable (a single-DOF conservative orbit has no other multipliers), and the
 /// energy is ½ k A² + γ A⁴/4 (the turning point) to 1e-10.
 #[test]
@@ -47,7 +47,7 @@ fn duffing_backbone_is_the_elliptic_closed_form() {
         1,
         |j| ParamId(format!("damping[{j}][{j}]")),
         &BackboneRange {
-            start_amplitude: 1e-3,
+            start_energy: 1e-6,
             frequency: (0.5, 2.0),
             energy: f64::INFINITY,
         },
@@ -128,7 +128,7 @@ fn two_dof_backbones_are_periodic_orbits_of_the_equations_of_motion() {
             mode,
             |j| ParamId(format!("damping[{j}][{j}]")),
             &BackboneRange {
-                start_amplitude: 1e-3,
+                start_energy: 1e-6,
                 frequency: (0.5, 3.0),
                 energy: 1.0,
             },
@@ -161,28 +161,134 @@ fn two_dof_backbones_are_periodic_orbits_of_the_equations_of_motion() {
                 .chain(&p.initial_velocity)
                 .copied()
                 .collect();
-            let mut sys = whirl::time::StateSpace::new(kerschen(), w).unwrap();
-            let mut dp = whirl::time::Dopri5::new(
-                4,
-                whirl::time::IntegratorOptions {
-                    rtol: 1e-11,
-                    atol: 1e-16,
-                    ..Default::default()
-                },
-            );
-            dp.init(&mut sys, 0.0, &x0);
-            dp.set_stop(Some(std::f64::consts::TAU / w));
-            let status = dp.integrate_to(&mut sys, std::f64::consts::TAU / w);
-            assert!(
-                matches!(status, whirl::system::Status::Success),
-                "{status:?}"
-            );
-            let end = dp.x();
-            let size = x0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let gap = (0..4).fold(0.0f64, |a, i| a.max((end[i] - x0[i]).abs())) / size;
+            let gap = return_gap(&x0, w);
             worst = worst.max(gap);
             println!("  ω = {w:.5}, E = {:.3e}: returns to {gap:.1e}", p.energy);
         }
         assert!(worst < 1e-8, "mode {mode}: {worst:e}");
     }
+}
+
+mod support;
+
+/// The orbit of initial state `x0` of the Kerschen system integrated over 2π/ω by
+/// Dormand–Prince (rtol 1e-11): its largest gap to `x0`, relative to the largest entry.
+fn return_gap(x0: &[f64], w: f64) -> f64 {
+    let mut sys = whirl::time::StateSpace::new(kerschen(), w).unwrap();
+    let mut dp = whirl::time::Dopri5::new(
+        4,
+        whirl::time::IntegratorOptions {
+            rtol: 1e-11,
+            atol: 1e-16,
+            ..Default::default()
+        },
+    );
+    let period = std::f64::consts::TAU / w;
+    dp.init(&mut sys, 0.0, x0);
+    dp.set_stop(Some(period));
+    assert!(matches!(
+        dp.integrate_to(&mut sys, period),
+        whirl::system::Status::Success
+    ));
+    let size = x0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    (0..4).fold(0.0f64, |a, i| a.max((dp.x()[i] - x0[i]).abs())) / size
+}
+
+/// studies/two_dof_nnm.toml from the command line: both backbones from 1e-4 J to past 10 J,
+/// frequencies rising from the linear ones (1 and √3 rad/s) along the branch, every orbit
+/// stable, and the CSV's initial states periodic orbits of the equations of motion: the
+/// highest-energy orbit of each (E ≈ 10 J, amplitudes to 3.4) integrated by Dormand–Prince
+/// over 2π/ω returns within 1e-6 of its size (measured 2.8e-7 and 6.8e-9; H = 9 truncates the
+/// strongly anharmonic in-phase orbit there). Its JSON replots.
+#[test]
+fn two_dof_nnm_study_writes_periodic_orbits() {
+    let file = format!("{}/studies/two_dof_nnm.toml", env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(std::path::Path::new(&file), &out);
+    assert_eq!(code, Some(0), "{err}");
+    for (name, w_lin) in [("in_phase", 1.0), ("out_of_phase", 3f64.sqrt())] {
+        let csv = std::fs::read_to_string(out.join(format!("{name}.csv"))).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "energy,frequency,amplitude,stable,q0_0,q0_1,v0_0,v0_1"
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        let (first, last) = (&rows[0], rows.last().unwrap());
+        assert!((first[0] / 1e-4 - 1.0).abs() < 1e-3, "first E {}", first[0]);
+        assert!(last[0] >= 10.0 && last[0] < 11.0, "last E {}", last[0]);
+        assert!((first[1] / w_lin - 1.0).abs() < 1e-4);
+        assert!(rows
+            .windows(2)
+            .all(|w| w[1][1] >= w[0][1] && w[1][0] > w[0][0]));
+        assert!(rows.iter().all(|r| r[3] == 1.0));
+        let gap = return_gap(&last[4..8], last[1]);
+        println!(
+            "{name}: {} orbits, ω {:.5} at E {:.3}: returns to {gap:.1e}",
+            rows.len(),
+            last[1],
+            last[0]
+        );
+        assert!(gap < 1e-6, "{name}: {gap:e}");
+        support::assert_replots(&out.join(format!("{name}.json")));
+    }
+}
+
+/// Impossible backbones are errors at their key (exit 2, nothing written).
+#[test]
+fn bad_backbones_are_located_errors() {
+    let file = format!("{}/studies/two_dof_nnm.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(file).unwrap();
+    let study = &text[..text.find("[[analysis]]\nname = \"out_of_phase\"").unwrap()];
+    let line = |t: &str, pat: &str| t.lines().position(|l| l.contains(pat)).unwrap() + 1;
+    let cases: Vec<(String, usize, &str)> = [
+        (
+            "mode = 1",
+            "mode = 3",
+            "mode = 3",
+            "expected a mode between 1 and 2",
+        ),
+        (
+            "energy = [1.0e-4, 10.0]",
+            "energy = [1.0, 0.5]",
+            "energy =",
+            "0 < from < to",
+        ),
+        (
+            "harmonics = 9",
+            "harmonics = 9\nfrequency = [2.0, 1.0]",
+            "frequency =",
+            "0 < lo < hi",
+        ),
+        (
+            "harmonics = 9",
+            "harmonics = 9\ncondense = true",
+            "condense",
+            "expected `condense` only on",
+        ),
+        (
+            "stiffness = [[2.0, -1.0], [-1.0, 2.0]]",
+            "stiffness = [[2.0, -1.0], [-1.0, 2.0]]\ndamping = [[0.1, 0.0], [0.0, 0.0]]",
+            "kind = \"nnm_backbone\"",
+            "expected a model without damping",
+        ),
+        (
+            "stiffness = [[2.0, -1.0], [-1.0, 2.0]]",
+            "stiffness = [[2.0, -1.0], [-1.0, 2.0]]\nforcing = { amplitude = [1.0, 0.0] }",
+            "kind = \"nnm_backbone\"",
+            "without harmonic forcing",
+        ),
+        ("mode = 1", "mode = 1\nenergies = 2", "energies", "energies"),
+    ]
+    .iter()
+    .map(|(from, to, at, msg)| {
+        let t = study.replacen(from, to, 1);
+        let l = line(&t, at);
+        (t, l, *msg)
+    })
+    .collect();
+    support::assert_rejected(&cases);
 }

@@ -318,6 +318,19 @@ impl Rotor {
             return Err(RotorError::Empty);
         }
         let last = elements.iter().map(|e| e.0).max().unwrap_or(0) + 1;
+        if last > elements.len() {
+            // More nodes than elements: some node has none (found without allocating `last`
+            // slots, which a corrupt file can make astronomically many).
+            let mut nodes: Vec<usize> = elements.iter().map(|e| e.0).collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            let node = nodes
+                .iter()
+                .enumerate()
+                .find(|(i, n)| i != *n)
+                .map_or(nodes.len(), |(i, _)| i);
+            return Err(RotorError::Gap { node });
+        }
         let mut span_length = vec![None; last];
         for (n, el) in &elements {
             span_length[*n].get_or_insert(el.length);

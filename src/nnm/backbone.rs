@@ -35,7 +35,8 @@ pub enum BackboneError {
     /// The unfolding parameter is not one of the model's.
     #[error("the model has no parameter `{0}` to unfold the family with")]
     NoParameter(String),
-    /// The first orbit near the linear mode was not found.
+    /// The first orbit near the linear mode was not found (or the mode is a rigid-body
+    /// motion).
     #[error("no periodic orbit found near the linear mode at amplitude {0:e}")]
     NoStart(f64),
 }
@@ -61,9 +62,16 @@ pub struct BackbonePoint {
     pub coefficients: Vec<f64>,
 }
 
-/// A backbone: the family of free orbits continued from a linear mode.
+/// A backbone: the family of free orbits continued from a linear mode (the JSON of
+/// `kind = "nnm_backbone"`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Backbone {
+    /// Format version.
+    pub schema_version: u32,
+    /// `nnm_backbone`.
+    pub kind: String,
+    /// Highest harmonic H of the balance.
+    pub harmonics: usize,
     /// The linear mode it starts from (1-based) and its natural frequency [rad/s].
     pub mode: usize,
     /// Natural frequency of the linear mode [rad/s].
@@ -75,6 +83,9 @@ pub struct Backbone {
     /// How the continuation ended.
     pub status: Status,
 }
+
+/// Layout version of [`Backbone`].
+pub const SCHEMA_VERSION: u32 = 1;
 
 /// HB with x = [u, ε·scale] at the parameter ω: [R(u; ω, ε); s₁,ⱼ] = 0.
 struct Family<S: SecondOrderSystem> {
@@ -203,8 +214,9 @@ fn energy<S: SecondOrderSystem>(m: &S, q: &[f64], v: &[f64]) -> f64 {
 /// Where a backbone starts and stops.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BackboneRange {
-    /// The amplitude of the first orbit at the mode's largest DOF [m].
-    pub start_amplitude: f64,
+    /// The energy of the first orbit [J] (its amplitude from the linear mode's energy
+    /// ½ a² ω₀² φᵀMφ, φ scaled to 1 at its largest DOF).
+    pub start_energy: f64,
     /// The family stops when it leaves [lo, hi] in ω [rad/s] …
     pub frequency: (f64, f64),
     /// … or passes this energy [J].
@@ -251,6 +263,9 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     }
     let (lambda, phi) = &pairs[mode - 1];
     let w0 = lambda.im;
+    if w0.is_nan() || w0 <= 0.0 {
+        return Err(BackboneError::NoStart(0.0));
+    }
     let j = (0..n)
         .max_by(|&a, &b| phi[a].norm().total_cmp(&phi[b].norm()))
         .expect("a model has DOFs");
@@ -272,7 +287,10 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     let amp_index = hb
         .unknown_index(1, j)
         .expect("the cosine of the first harmonic");
-    let a = range.start_amplitude;
+    let quad_m: f64 = (0..n)
+        .map(|r| phi[r] * (0..n).map(|c| model.mass()[(r, c)] * phi[c]).sum::<f64>())
+        .sum();
+    let a = (2.0 * range.start_energy / (w0 * w0 * quad_m)).sqrt();
     let mut x = vec![0.0; nd + 1];
     for (d, p) in phi.iter().enumerate() {
         if let Some(i) = hb.unknown_index(1, d) {
@@ -341,6 +359,9 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         })
         .collect();
     Ok(Backbone {
+        schema_version: SCHEMA_VERSION,
+        kind: "nnm_backbone".into(),
+        harmonics: h,
         mode,
         linear_frequency: w0,
         phase_dof: j,

@@ -1,5 +1,6 @@
 //! Plots: one function per result type; depends on result types only.
 
+mod backbone;
 mod bearing;
 mod response;
 mod rotor;
@@ -7,6 +8,7 @@ mod style;
 mod time;
 mod waterfall;
 
+pub use backbone::backbone;
 pub use bearing::{bearing_equilibrium, limit_cycles};
 pub use response::{fold_curve, response_curve, response_curve_marked, Marks};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};

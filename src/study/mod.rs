@@ -78,6 +78,11 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
         ),
         (
             "analysis",
+            "nnm_backbone",
+            "NNM backbone: free orbits of an undamped model continued from a linear mode",
+        ),
+        (
+            "analysis",
             "bifurcation_diagram",
             "brute-force section points over a parameter grid, swept up and down in parallel",
         ),

@@ -23,6 +23,7 @@ const KINDS: &[(&str, u32)] = &[
     ("continuation", crate::harmonic::response::SCHEMA_VERSION),
     ("shooting", crate::harmonic::response::SCHEMA_VERSION),
     ("fold_curve", crate::harmonic::response::SCHEMA_VERSION),
+    ("nnm_backbone", crate::nnm::backbone::SCHEMA_VERSION),
     (
         "bifurcation_diagram",
         crate::explore::bifurcation::SCHEMA_VERSION,
@@ -129,6 +130,8 @@ pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
             "fold_curve" => {
                 parse::<FoldCurve>(value).map(|c| out.render(|p| crate::plot::fold_curve(&c, p)))
             }
+            "nnm_backbone" => parse::<crate::nnm::Backbone>(value)
+                .map(|b| out.render(|p| crate::plot::backbone(&b, p))),
             "bifurcation_diagram" => parse::<Diagram>(value)
                 .map(|d| out.render(|p| crate::plot::bifurcation_diagram(&d, p))),
             "period_doubling_cascade" => parse::<super::run_time::CascadeResult>(value)
@@ -464,6 +467,25 @@ impl Consistent for crate::harmonic::autonomous::LimitCycleResult {
                 .map_err(|e| e.replacen("at `", "at `curve.", 1)),
             None => Ok(()),
         }
+    }
+}
+
+impl Consistent for crate::nnm::Backbone {
+    /// Every orbit's initial state has one entry per DOF of the first.
+    fn consistent(&self) -> Result<(), String> {
+        let n = self
+            .points
+            .first()
+            .map_or(0, |p| p.initial_displacement.len());
+        for (i, p) in self.points.iter().enumerate() {
+            if p.initial_displacement.len() != n || p.initial_velocity.len() != n {
+                return Err(at(
+                    &format!("points[{i}]"),
+                    format!("expected an initial state of {n} DOFs"),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

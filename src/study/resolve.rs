@@ -443,11 +443,14 @@ fn validate_analysis(
     let hb = a.harmonic();
     hb.validate().map_err(|(k, m)| src.at(&at(k), m))?;
     if a.common.condense == Some(true) {
-        if matches!(a.kind, AnalysisKind::FoldCurve(_)) {
+        if matches!(
+            a.kind,
+            AnalysisKind::FoldCurve(_) | AnalysisKind::Backbone(_)
+        ) {
             return Err(src.at(
                 &at("condense"),
-                "expected `condense` only on `frf` and `continuation`: a fold curve's \
-                 extended system is solved on every DOF",
+                "expected `condense` only on `frf` and `continuation`: a fold curve's or a \
+                 backbone's extended system is solved on every DOF",
             ));
         }
         if a.condensed_on(model).is_none() {
@@ -601,6 +604,74 @@ fn validate_analysis(
             omega_range(&f.omega, "omega")?;
             param_range(&f.parameter, &f.range)
         }
+        AnalysisKind::Backbone(b) => backbone(src, i, b, model),
         _ => Ok(()),
     }
+}
+
+/// `nnm_backbone`: an undamped, unforced model, a mode it has, 0 < E_from < E_to, and
+/// 0 < lo < hi in frequency.
+fn backbone(
+    src: &Source<'_>,
+    i: usize,
+    b: &super::schema::BackboneSpec,
+    model: &MechanicalModel,
+) -> Result<(), StudyError> {
+    let at = |k: &str| path!["analysis", i, k];
+    let n = model.ndof();
+    if model
+        .damping()
+        .col_iter()
+        .any(|c| c.iter().any(|&v| v != 0.0))
+    {
+        return Err(src.at(
+            &path!["analysis", i, "kind"],
+            "a backbone is the free orbits of an undamped model; expected a model without \
+             damping",
+        ));
+    }
+    let forced = model
+        .forcing()
+        .iter()
+        .any(|h| h.harmonic > 0 && h.cos.iter().chain(&h.sin).any(|&v| v != 0.0));
+    if forced {
+        return Err(src.at(
+            &path!["analysis", i, "kind"],
+            "a backbone is the free orbits of an unforced model; expected a model without \
+             harmonic forcing",
+        ));
+    }
+    if b.mode == 0 || b.mode > n {
+        return Err(src.at(
+            &at("mode"),
+            format!("expected a mode between 1 and {n}, found {}", b.mode),
+        ));
+    }
+    for (k, v) in b.energy.iter().enumerate() {
+        finite(src, *v, &path!["analysis", i, "energy", k])?;
+    }
+    if !(b.energy[0] > 0.0 && b.energy[1] > b.energy[0]) {
+        return Err(src.at(
+            &at("energy"),
+            format!(
+                "expected [from, to] with 0 < from < to [J], found [{}, {}]",
+                b.energy[0], b.energy[1]
+            ),
+        ));
+    }
+    if let Some(f) = b.frequency {
+        for (k, v) in f.iter().enumerate() {
+            finite(src, *v, &path!["analysis", i, "frequency", k])?;
+        }
+        if !(f[0] > 0.0 && f[1] > f[0]) {
+            return Err(src.at(
+                &at("frequency"),
+                format!(
+                    "expected [lo, hi] with 0 < lo < hi [rad/s], found [{}, {}]",
+                    f[0], f[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

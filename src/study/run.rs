@@ -333,8 +333,83 @@ fn run_one(
             out.render(|p| crate::plot::fold_curve(&curve, p))?;
             Ok((curve.status, curve.events.iter().map(Into::into).collect()))
         }
+        AnalysisKind::Backbone(b) => run_backbone(model, a, b, out, progress),
         _ => unreachable!("time-domain kinds run in run_time.rs"),
     }
+}
+
+/// `nnm_backbone`: the family continued, its CSV (`energy`, `frequency`, `amplitude`,
+/// `stable`, the initial state `q0_<dof>`, `v0_<dof>`), JSON and frequency–energy plot.
+fn run_backbone(
+    model: &crate::models::MechanicalModel,
+    a: &AnalysisSpec,
+    b: &super::schema::BackboneSpec,
+    out: &mut Staged,
+    progress: &mut dyn Observer,
+) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
+    use crate::nnm::{backbone, Backbone, BackboneRange};
+    let n = model.ndof();
+    let w_lin =
+        crate::modal::modal::dense_eigenpairs(model.mass(), model.damping(), model.stiffness(), n)
+            .ok()
+            .and_then(|p| p.get(b.mode - 1).map(|(l, _)| l.im))
+            .unwrap_or(1.0);
+    let range = BackboneRange {
+        start_energy: b.energy[0],
+        frequency: b
+            .frequency
+            .map_or((0.1 * w_lin, 10.0 * w_lin), |f| (f[0], f[1])),
+        energy: b.energy[1],
+    };
+    let result = backbone(
+        model,
+        &a.harmonic(),
+        &a.common.continuation,
+        b.mode,
+        |j| ParamId(format!("damping[{j}][{j}]")),
+        &range,
+        progress,
+    );
+    // The model and keys are checked by resolve: what is left is a first orbit not found.
+    let bb = result.unwrap_or_else(|_| Backbone {
+        schema_version: crate::nnm::backbone::SCHEMA_VERSION,
+        kind: "nnm_backbone".into(),
+        harmonics: a.common.harmonics,
+        mode: b.mode,
+        linear_frequency: w_lin,
+        phase_dof: 0,
+        points: Vec::new(),
+        status: Status::StartFailed { residual: None },
+    });
+    let names: Vec<String> = model
+        .coordinate_names()
+        .unwrap_or_else(|| (0..n).map(|d| d.to_string()).collect());
+    let mut csv = String::from("energy,frequency,amplitude,stable");
+    for prefix in ["q0", "v0"] {
+        for name in &names {
+            csv.push_str(&format!(",{prefix}_{name}"));
+        }
+    }
+    csv.push('\n');
+    for p in &bb.points {
+        let stable = match p.stable {
+            Some(true) => "1",
+            Some(false) => "0",
+            None => "",
+        };
+        csv.push_str(&format!(
+            "{:.12e},{:.12e},{:.12e},{stable}",
+            p.energy, p.frequency, p.amplitude
+        ));
+        for v in p.initial_displacement.iter().chain(&p.initial_velocity) {
+            csv.push_str(&format!(",{v:.12e}"));
+        }
+        csv.push('\n');
+    }
+    out.write("csv", csv.as_bytes())?;
+    out.json(&bb)?;
+    out.render(|p| crate::plot::backbone(&bb, p))?;
+    Ok((bb.status, Vec::new()))
 }
 
 fn entry(

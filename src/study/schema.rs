@@ -193,6 +193,8 @@ pub enum AnalysisKind {
     Continuation(ContinuationSpec),
     /// `fold_curve`: a fold of the FRF followed in (ω, a second parameter).
     FoldCurve(FoldCurveSpec),
+    /// `nnm_backbone`: the free orbits of an undamped model continued from a linear mode.
+    Backbone(BackboneSpec),
     /// `bifurcation_diagram`: brute-force section points over a parameter grid.
     BifurcationDiagram(TimeAnalysis<super::time_kinds::DiagramSpec>),
     /// A trajectory view: `time_series`, `phase_portrait`, `orbit`, `poincare_map`,
@@ -262,6 +264,25 @@ pub struct FoldCurveSpec {
     pub fold: usize,
 }
 
+/// Keys of `nnm_backbone`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BackboneSpec {
+    /// The linear mode it starts from, 1 = the lowest (default 1).
+    #[serde(default = "first_mode")]
+    pub mode: usize,
+    /// [from, to] energy [J]: the first orbit's and the one where the family stops.
+    #[serde(deserialize_with = "super::fixed::exact")]
+    pub energy: [f64; 2],
+    /// [lo, hi] frequency bounds [rad/s] (default: a tenth to ten times the linear one).
+    #[serde(default, deserialize_with = "super::fixed::exact_opt")]
+    pub frequency: Option<[f64; 2]>,
+}
+
+fn first_mode() -> usize {
+    1
+}
+
 impl AnalysisSpec {
     /// The analysis name.
     pub fn name(&self) -> &str {
@@ -273,6 +294,7 @@ impl AnalysisSpec {
             AnalysisKind::Frf(_) => "frf",
             AnalysisKind::Continuation(_) => "continuation",
             AnalysisKind::FoldCurve(_) => "fold_curve",
+            AnalysisKind::Backbone(_) => "nnm_backbone",
             AnalysisKind::BifurcationDiagram(_) => "bifurcation_diagram",
             AnalysisKind::View(v, _) => v.tag(),
             AnalysisKind::Lyapunov(_) => "lyapunov",
@@ -285,7 +307,10 @@ impl AnalysisSpec {
     pub fn is_harmonic(&self) -> bool {
         matches!(
             self.kind,
-            AnalysisKind::Frf(_) | AnalysisKind::Continuation(_) | AnalysisKind::FoldCurve(_)
+            AnalysisKind::Frf(_)
+                | AnalysisKind::Continuation(_)
+                | AnalysisKind::FoldCurve(_)
+                | AnalysisKind::Backbone(_)
         )
     }
     /// The retained DOFs when this analysis's harmonic balance is condensed (a fold curve's
@@ -295,7 +320,7 @@ impl AnalysisSpec {
         model: &crate::models::MechanicalModel,
     ) -> Option<crate::harmonic::balance::Condensed> {
         match self.kind {
-            AnalysisKind::FoldCurve(_) => None,
+            AnalysisKind::FoldCurve(_) | AnalysisKind::Backbone(_) => None,
             _ => self.harmonic().condensed_on(model),
         }
     }
@@ -511,7 +536,8 @@ fn parse_element(
 }
 
 /// The analysis kinds, for messages.
-const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `bifurcation_diagram`, \
+const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `nnm_backbone`, \
+`bifurcation_diagram`, \
 `time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `waterfall`, `lyapunov`, \
 `shooting`, \
 `period_doubling_cascade`, `modal`, `campbell`, `critical_speeds`, `stability`, \
@@ -560,7 +586,7 @@ fn parse_analysis(src: &Source<'_>, value: Value, i: usize) -> Result<AnalysisSp
     let path = [Seg::from("analysis"), Seg::from(i)];
     let mut t = tagged(src, value, &path, "an analysis")?;
     let kind = t.kind.clone();
-    let harmonic = ["frf", "continuation", "fold_curve"].contains(&kind.as_str());
+    let harmonic = ["frf", "continuation", "fold_curve", "nnm_backbone"].contains(&kind.as_str());
     let time = [
         "bifurcation_diagram",
         "lyapunov",
@@ -606,6 +632,7 @@ fn parse_analysis(src: &Source<'_>, value: Value, i: usize) -> Result<AnalysisSp
         "frf" => AnalysisKind::Frf(deserialize(src, rest, &path)?),
         "continuation" => AnalysisKind::Continuation(deserialize(src, rest, &path)?),
         "fold_curve" => AnalysisKind::FoldCurve(deserialize(src, rest, &path)?),
+        "nnm_backbone" => AnalysisKind::Backbone(deserialize(src, rest, &path)?),
         other => return Err(unknown_kind(src, &path, other, ANALYSIS_KINDS)),
     };
     Ok(AnalysisSpec { common, kind })
