@@ -244,8 +244,7 @@ fn folds_of(text: &str) -> (Vec<f64>, String) {
     let out = tmp.path().join("out");
     let (code, err) = support::run(&file, &out);
     assert_eq!(code, Some(0), "{err}");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("r.json")).unwrap()).unwrap();
+    let json = support::read_json(&out.join("r.json"));
     let folds = json["events"]
         .as_array()
         .unwrap()

@@ -534,8 +534,7 @@ points = 4
     let out = tmp.path().join("out");
     let (code, err) = support::run(&file, &out);
     assert_eq!(code, Some(1), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = support::read_json(&out.join("summary.json"));
     for a in summary["analyses"].as_array().unwrap() {
         let status = a["status"].as_str().unwrap();
         assert!(
@@ -1265,8 +1264,7 @@ integrator = { kind = "newmark", step = 1.0e-4 }
     let out = tmp.path().join("out");
     let (code, err) = support::run(&file, &out);
     assert_eq!(code, Some(1), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = support::read_json(&out.join("summary.json"));
     let a = &summary["analyses"][0];
     assert_eq!(a["status"], "bearing_contact", "{a}");
     let at = a["detail"]["at"].as_f64().unwrap();
@@ -1304,8 +1302,7 @@ samples = 500
     let out = tmp.path().join("out");
     let (code, err) = support::run(&file, &out);
     assert_eq!(code, Some(1), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = support::read_json(&out.join("summary.json"));
     assert_eq!(summary["analyses"][0]["status"], "bearing_contact");
 }
 
@@ -1324,28 +1321,11 @@ samples = 500
 #[test]
 fn oil_whirl_turns_into_whip_at_the_first_critical_speed() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .args([
-            "run",
-            concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/studies/jeffcott_journal_bearings.toml"
-            ),
-        ])
-        .args(["--only", "run_up_waterfall", "--out"])
-        .arg(tmp.path())
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let study = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/jeffcott_journal_bearings.toml"
     );
-    let w: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(tmp.path().join("run_up_waterfall.json")).unwrap(),
-    )
-    .unwrap();
+    let w = support::run_only(study, "run_up_waterfall", tmp.path());
     let floats = |v: &serde_json::Value| -> Vec<f64> {
         v.as_array()
             .unwrap()
@@ -1551,28 +1531,11 @@ fn stiff_rotor_whirl_cycles_by_newmark_shooting_match_harmonic_balance() {
 #[test]
 fn study_whirl_cycles_by_shooting_trace_the_harmonic_balance_branch() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .args([
-            "run",
-            concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/studies/jeffcott_journal_bearings.toml"
-            ),
-        ])
-        .args(["--only", "whirl_cycles", "--out"])
-        .arg(tmp.path())
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let study = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/jeffcott_journal_bearings.toml"
     );
-    let r: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(tmp.path().join("whirl_cycles.json")).unwrap(),
-    )
-    .unwrap();
+    let r = support::run_only(study, "whirl_cycles", tmp.path());
     // (speed, amplitude, frequency, stable) per point, and the fold speeds.
     type Cycles = (Vec<(f64, f64, f64, bool)>, Vec<f64>);
     let branch = |key: &str| -> Cycles {

@@ -48,7 +48,7 @@ fn duffing_backbone_is_the_elliptic_closed_form() {
         |j| ParamId(format!("damping[{j}][{j}]")),
         &BackboneRange {
             start_energy: 1e-6,
-            frequency: (0.5, 2.0),
+            frequency: Some((0.5, 2.0)),
             energy: f64::INFINITY,
         },
         &mut Silent,
@@ -129,7 +129,7 @@ fn two_dof_backbones_are_periodic_orbits_of_the_equations_of_motion() {
             |j| ParamId(format!("damping[{j}][{j}]")),
             &BackboneRange {
                 start_energy: 1e-6,
-                frequency: (0.5, 3.0),
+                frequency: Some((0.5, 3.0)),
                 energy: 1.0,
             },
             &mut Silent,

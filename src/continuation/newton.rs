@@ -3,6 +3,7 @@
 
 use crate::linalg::Lu;
 use crate::system::{Residual, Stats};
+use faer::reborrow::ReborrowMut;
 
 /// Options of the Newton solver.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,4 +73,54 @@ pub fn solve<R: Residual + ?Sized>(
         }
     }
     report
+}
+
+/// Solves F(u; p) = 0 with u[`held`] = `value` and p free: Newton on the bordered system
+/// [F(u; p); u_held − value] in (u, p), from the guess (`u`, `p`) — the point of a branch
+/// where one unknown (an orbit's amplitude) takes a given value. A step that would move p by
+/// more than `max_p_change` · |p| is scaled down to it (near a bifurcation p moves by
+/// O(value²), and the full step's higher-order terms could fling it). Converged when the
+/// largest change of u is ≤ `tolerance` · |value|; `None` after 200 iterations or on a
+/// non-finite step.
+pub fn solve_holding<R: Residual + ?Sized>(
+    r: &mut R,
+    mut u: Vec<f64>,
+    mut p: f64,
+    (held, value): (usize, f64),
+    tolerance: f64,
+    max_p_change: Option<f64>,
+) -> Option<(Vec<f64>, f64)> {
+    let n = r.dim();
+    let mut lu = Lu::new(n + 1);
+    let mut f = vec![0.0; n + 1];
+    let mut col = vec![0.0; n];
+    for _ in 0..200 {
+        r.residual_into(&u, p, &mut f[..n]);
+        f[n] = u[held] - value;
+        {
+            let mut jac = lu.storage_mut();
+            jac.fill(0.0);
+            r.jacobian_into(&u, p, jac.rb_mut().submatrix_mut(0, 0, n, n));
+            r.dfdp_into(&u, p, &mut col);
+            for (i, v) in col.iter().enumerate() {
+                jac[(i, n)] = *v;
+            }
+            jac[(n, held)] = 1.0;
+        }
+        lu.factor_stored();
+        lu.solve_in_place(&mut f);
+        if !f.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let alpha = max_p_change.map_or(1.0, |c| (c * p.abs() / f[n].abs()).min(1.0));
+        for (ui, d) in u.iter_mut().zip(&f) {
+            *ui -= alpha * d;
+        }
+        p -= alpha * f[n];
+        let step = alpha * crate::linalg::norm_inf(&f[..n]);
+        if alpha == 1.0 && step <= tolerance * value.abs() {
+            return Some((u, p));
+        }
+    }
+    None
 }

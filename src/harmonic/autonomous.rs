@@ -14,7 +14,7 @@
 //! Theory*, 3rd ed., 2004, §3.5; Seydel, *Practical Bifurcation and Stability Analysis*, §7).
 
 use super::balance::HarmonicBalance;
-use crate::linalg::{Lu, C64};
+use crate::linalg::C64;
 use crate::system::{Film, Residual, SecondOrderSystem, Status, CONTACT_RATIO};
 use faer::MatMut;
 
@@ -66,51 +66,24 @@ impl<S: SecondOrderSystem> Autonomous<S> {
     }
 
     /// Solves for the orbit of amplitude c₁,ⱼ = `amplitude` near the guess (u, ω) at p,
-    /// with p free: Newton on [R; s₁,ⱼ; c₁,ⱼ − a] in (u, ω, p). Returns (x = [u, ω], p).
+    /// with p free (near a Hopf point p moves by O(a²): a step moving it by more than 1 % is
+    /// scaled down). Returns (x = [u, ω], p).
     pub fn orbit_of_amplitude(
         &mut self,
-        mut x: Vec<f64>,
-        mut p: f64,
+        x: Vec<f64>,
+        p: f64,
         amplitude: f64,
         tolerance: f64,
     ) -> Option<(Vec<f64>, f64)> {
-        let nd = self.hb.dim();
-        let m = nd + 2;
-        let amp_index = self.phase - self.hb.stride();
-        let mut lu = Lu::new(m);
-        let mut f = vec![0.0; m];
-        let mut col = vec![0.0; nd + 1];
-        for _ in 0..200 {
-            self.residual_into(&x, p, &mut f[..nd + 1]);
-            f[nd + 1] = x[amp_index] - amplitude;
-            {
-                let mut jac = lu.storage_mut();
-                jac.fill(0.0);
-                self.jacobian_into(&x, p, jac.rb_mut().submatrix_mut(0, 0, nd + 1, nd + 1));
-                self.dfdp_into(&x, p, &mut col);
-                for (i, v) in col.iter().enumerate() {
-                    jac[(i, nd + 1)] = *v;
-                }
-                jac[(nd + 1, amp_index)] = 1.0;
-            }
-            lu.factor_stored();
-            lu.solve_in_place(&mut f);
-            if !f.iter().all(|v| v.is_finite()) {
-                return None;
-            }
-            // Damped: near a Hopf point p moves by O(a²), so a step moving it by more than
-            // 1 % is scaled down (the full step's O(a²) residual terms could fling it).
-            let alpha = (1e-2 * p.abs() / f[nd + 1].abs()).min(1.0);
-            for (xi, d) in x.iter_mut().zip(&f) {
-                *xi -= alpha * d;
-            }
-            p -= alpha * f[nd + 1];
-            let step = alpha * f[..nd].iter().fold(0.0f64, |s, v| s.max(v.abs()));
-            if alpha == 1.0 && step <= tolerance * amplitude.abs() {
-                return Some((x, p));
-            }
-        }
-        None
+        let held = self.phase - self.hb.stride();
+        crate::continuation::newton::solve_holding(
+            self,
+            x,
+            p,
+            (held, amplitude),
+            tolerance,
+            Some(1e-2),
+        )
     }
 }
 

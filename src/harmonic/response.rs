@@ -93,6 +93,24 @@ pub struct ResponseCurve {
     pub stability_order: Option<f64>,
 }
 
+/// A branch's events as a curve's, each with the amplitude of its point in `points`.
+pub fn curve_events(
+    events: &[crate::continuation::Event],
+    points: &[CurvePoint],
+) -> Vec<CurveEvent> {
+    events
+        .iter()
+        .map(|e| CurveEvent {
+            kind: e.kind.name().to_string(),
+            parameter: e.parameter,
+            amplitude: points[e.point].amplitude,
+            point: e.point,
+            located: e.located,
+            multiplier: e.multiplier,
+        })
+        .collect()
+}
+
 /// Per-DOF max |q| of an HB state with `n` DOFs.
 pub fn dof_amplitudes(state: &[f64], n: usize) -> Vec<f64> {
     let nb = state.len() / n;
@@ -130,18 +148,7 @@ pub fn curve_from_branch(
             }
         })
         .collect();
-    let events = branch
-        .events
-        .iter()
-        .map(|e| CurveEvent {
-            kind: e.kind.name().to_string(),
-            parameter: e.parameter,
-            amplitude: points[e.point].amplitude,
-            point: e.point,
-            located: e.located,
-            multiplier: e.multiplier,
-        })
-        .collect();
+    let events = curve_events(&branch.events, &points);
     ResponseCurve {
         schema_version: SCHEMA_VERSION,
         kind: kind.into(),

@@ -13,7 +13,7 @@
 
 use crate::continuation::{ContinuationOptions, Palc, StepOutcome};
 use crate::harmonic::{HarmonicBalance, HarmonicOptions};
-use crate::linalg::{Lu, C64};
+use crate::linalg::C64;
 use crate::system::{Context, Observer, ParamId, Residual, SecondOrderSystem, Status};
 use faer::reborrow::ReborrowMut;
 use faer::MatMut;
@@ -217,8 +217,8 @@ pub struct BackboneRange {
     /// The energy of the first orbit [J] (its amplitude from the linear mode's energy
     /// ½ a² ω₀² φᵀMφ, φ scaled to 1 at its largest DOF).
     pub start_energy: f64,
-    /// The family stops when it leaves [lo, hi] in ω [rad/s] …
-    pub frequency: (f64, f64),
+    /// The family stops when it leaves [lo, hi] in ω [rad/s] (default [ω₀/10, 10ω₀]) …
+    pub frequency: Option<(f64, f64)>,
     /// … or passes this energy [J].
     pub energy: f64,
 }
@@ -305,7 +305,10 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         eps_scale,
         scratch: vec![0.0; nd],
     };
-    let (x1, w1) = first_orbit(&mut fam, x, w0, amp_index, a).ok_or(BackboneError::NoStart(a))?;
+    // The first orbit: c₁,ⱼ = a held, ω free.
+    let (x1, w1) =
+        crate::continuation::newton::solve_holding(&mut fam, x, w0, (amp_index, a), 1e-12, None)
+            .ok_or(BackboneError::NoStart(a))?;
     let mut opts = opts.clone();
     if opts.state_scale == 0.0 {
         opts.state_scale = a;
@@ -314,7 +317,7 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     let layout: Vec<Vec<Option<usize>>> = (0..n)
         .map(|d| (0..=2 * h).map(|b| fam.hb.unknown_index(b, d)).collect())
         .collect();
-    let (lo, hi) = range.frequency;
+    let (lo, hi) = range.frequency.unwrap_or((0.1 * w0, 10.0 * w0));
     let end = if w1 >= w0 { hi } else { lo };
     let mut palc = Palc::new(&mut fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
     let mut outcome = palc.init(x1);
@@ -384,47 +387,4 @@ fn initial_state(layout: &[Vec<Option<usize>>], u: &[f64], w: f64) -> (Vec<f64>,
             (q, v)
         })
         .unzip()
-}
-
-/// Newton on [R; s₁,ⱼ; c₁,ⱼ − a] in (u, ε, ω): the orbit of amplitude `a` near the guess.
-fn first_orbit<S: SecondOrderSystem>(
-    fam: &mut Family<S>,
-    mut x: Vec<f64>,
-    mut w: f64,
-    amp_index: usize,
-    a: f64,
-) -> Option<(Vec<f64>, f64)> {
-    let nd = fam.hb.dim();
-    let m = nd + 2;
-    let mut lu = Lu::new(m);
-    let mut f = vec![0.0; m];
-    let mut col = vec![0.0; nd + 1];
-    for _ in 0..100 {
-        fam.residual_into(&x, w, &mut f[..nd + 1]);
-        f[nd + 1] = x[amp_index] - a;
-        {
-            let mut jac = lu.storage_mut();
-            jac.fill(0.0);
-            fam.jacobian_into(&x, w, jac.rb_mut().submatrix_mut(0, 0, nd + 1, nd + 1));
-            fam.dfdp_into(&x, w, &mut col);
-            for (i, v) in col.iter().enumerate() {
-                jac[(i, nd + 1)] = *v;
-            }
-            jac[(nd + 1, amp_index)] = 1.0;
-        }
-        lu.factor_stored();
-        lu.solve_in_place(&mut f);
-        if !f.iter().all(|v| v.is_finite()) {
-            return None;
-        }
-        for (xi, d) in x.iter_mut().zip(&f) {
-            *xi -= d;
-        }
-        w -= f[nd + 1];
-        let step = f[..nd + 1].iter().fold(0.0f64, |s, v| s.max(v.abs()));
-        if step <= 1e-12 * a.abs() {
-            return Some((x, w));
-        }
-    }
-    None
 }

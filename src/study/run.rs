@@ -349,16 +349,9 @@ fn run_backbone(
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
     use crate::nnm::{backbone, Backbone, BackboneRange};
     let n = model.ndof();
-    let w_lin =
-        crate::modal::modal::dense_eigenpairs(model.mass(), model.damping(), model.stiffness(), n)
-            .ok()
-            .and_then(|p| p.get(b.mode - 1).map(|(l, _)| l.im))
-            .unwrap_or(1.0);
     let range = BackboneRange {
         start_energy: b.energy[0],
-        frequency: b
-            .frequency
-            .map_or((0.1 * w_lin, 10.0 * w_lin), |f| (f[0], f[1])),
+        frequency: b.frequency.map(|f| (f[0], f[1])),
         energy: b.energy[1],
     };
     let result = backbone(
@@ -376,7 +369,15 @@ fn run_backbone(
         kind: "nnm_backbone".into(),
         harmonics: a.common.harmonics,
         mode: b.mode,
-        linear_frequency: w_lin,
+        linear_frequency: crate::modal::modal::dense_eigenpairs(
+            model.mass(),
+            model.damping(),
+            model.stiffness(),
+            n,
+        )
+        .ok()
+        .and_then(|p| p.get(b.mode - 1).map(|(l, _)| l.im))
+        .unwrap_or(0.0),
         phase_dof: 0,
         points: Vec::new(),
         status: Status::StartFailed { residual: None },

@@ -14,7 +14,7 @@ use crate::explore::{
     amplitude_spectrum, bifurcation_diagram, sample_trajectory, Diagram, DiagramOptions,
     LyapunovEstimate, Overlay, SectionSampler, Spectrum, Trajectory,
 };
-use crate::harmonic::response::{CurveEvent, CurvePoint, ResponseCurve};
+use crate::harmonic::response::{curve_events, CurvePoint, ResponseCurve};
 use crate::system::{FirstOrderSystem, Observer, ParamId, Status};
 use crate::time::{
     largest_lyapunov, period_doubling_cascade, section::hyperplane_crossings_timed, stroboscopic,
@@ -708,18 +708,7 @@ fn shooting(
                     }
                 })
                 .collect();
-            curve.events = branch
-                .events
-                .iter()
-                .map(|e| CurveEvent {
-                    kind: e.kind.name().to_string(),
-                    parameter: e.parameter,
-                    amplitude: curve.points[e.point].amplitude,
-                    point: e.point,
-                    located: e.located,
-                    multiplier: e.multiplier,
-                })
-                .collect();
+            curve.events = curve_events(&branch.events, &curve.points);
             curve.status = branch.status;
             curve.stats = branch.stats;
         }

@@ -540,7 +540,7 @@ pub fn limit_cycles<M: SecondOrderSystem + Clone>(
     observer: &mut dyn crate::system::Observer,
 ) -> Option<crate::harmonic::response::ResponseCurve> {
     use crate::harmonic::measure::{peak, state_at};
-    use crate::harmonic::response::{CurveEvent, CurvePoint, ResponseCurve};
+    use crate::harmonic::response::{curve_events, CurvePoint, ResponseCurve};
     let n = model.ndof();
     let (p0, p1) = (hb.points.get(1)?, hb.points.get(2)?);
     let w = p0.frequency?;
@@ -601,18 +601,7 @@ pub fn limit_cycles<M: SecondOrderSystem + Clone>(
             }
         })
         .collect();
-    let events = branch
-        .events
-        .iter()
-        .map(|e| CurveEvent {
-            kind: e.kind.name().to_string(),
-            parameter: e.parameter,
-            amplitude: points[e.point].amplitude,
-            point: e.point,
-            located: e.located,
-            multiplier: e.multiplier,
-        })
-        .collect();
+    let events = curve_events(&branch.events, &points);
     Some(ResponseCurve {
         schema_version: crate::harmonic::response::SCHEMA_VERSION,
         kind: "shooting".into(),

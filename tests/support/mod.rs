@@ -62,12 +62,7 @@ pub fn assert_replots(json: &std::path::Path) {
         .arg(json)
         .output()
         .unwrap();
-    assert_eq!(
-        plot.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&plot.stderr)
-    );
+    assert_ok(&plot);
 }
 
 /// `whirl check` accepts the study text `good` (exit 0). (Not every test crate that includes
@@ -88,12 +83,7 @@ pub fn assert_checks(file: &std::path::Path) {
         .arg(file)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
 }
 
 /// A steel one-section rotor study with `section` as its `shaft` (a TOML inline table), two
@@ -108,4 +98,32 @@ pub fn rotor_study(section: &str, last_node: usize) -> String {
          bearings = [ {{ node = 0, kxx = 1e8, kyy = 1e8 }}, {{ node = {last_node}, kxx = 1e8, kyy = 1e8 }} ]\n\
          [[analysis]]\nname = \"m\"\nkind = \"modal\"\nspeed = 0.0\n"
     )
+}
+
+/// A JSON file, parsed.
+#[allow(dead_code)]
+pub fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `whirl run STUDY --only NAME --out DIR` (exit 0 asserted): the analysis's JSON result.
+#[allow(dead_code)]
+pub fn run_only(study: &str, name: &str, out_dir: &std::path::Path) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args(["run", study, "--only", name, "--out"])
+        .arg(out_dir)
+        .output()
+        .unwrap();
+    assert_ok(&out);
+    read_json(&out_dir.join(format!("{name}.json")))
+}
+
+/// The process exited 0 (its standard error shown if not).
+fn assert_ok(out: &std::process::Output) {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
