@@ -185,6 +185,38 @@ fn large_rotors(c: &mut Criterion) {
     g.finish();
 }
 
+/// The two-disk rotor of studies/two_disk_rub.toml meshed into `elements` (a multiple of 3:
+/// disks at a third and two thirds, bearings at the ends) with a rub of keys `rub` at the
+/// larger disk and an unbalance there, resolved as a study.
+fn two_disk(elements: usize, rub: &str) -> whirl::models::MechanicalModel {
+    let (d1, d2) = ((elements + 1) / 3, (2 * elements + 1) / 3);
+    let text = format!(
+        r#"name = "b"
+[model]
+kind = "rotor"
+material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}
+shaft = [ {{ length = 1.5, outer_diameter = 0.05, elements = {elements} }} ]
+disks = [
+  {{ node = {d1}, width = 0.07, outer_diameter = 0.28, inner_diameter = 0.05 }},
+  {{ node = {d2}, width = 0.07, outer_diameter = 0.35, inner_diameter = 0.05 }},
+]
+bearings = [
+  {{ node = 0, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 }},
+  {{ node = {elements}, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 }},
+]
+nonlinear = [ {{ kind = "rub", node = {d2}, {rub} }} ]
+loads = [ {{ kind = "unbalance", node = {d2}, magnitude = 1e-4 }} ]
+[[analysis]]
+name = "hb"
+kind = "frf"
+parameter = "speed"
+range = [10.0, 400.0]
+"#
+    );
+    let study = whirl::study::resolve("b.toml", &text).unwrap();
+    study.model.matrix().unwrap().clone()
+}
+
 /// The composed model of a bundled study (resolved as `whirl run` does).
 fn study_model(name: &str) -> whirl::models::MechanicalModel {
     let path = format!("{}/studies/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -226,33 +258,10 @@ fn nonlinear_rotors(c: &mut Criterion) {
             ))
         })
     });
-    let text = r#"name = "b"
-[model]
-kind = "rotor"
-material = { density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }
-shaft = [ { length = 1.5, outer_diameter = 0.05, elements = 6 } ]
-disks = [
-  { node = 2, width = 0.07, outer_diameter = 0.28, inner_diameter = 0.05 },
-  { node = 4, width = 0.07, outer_diameter = 0.35, inner_diameter = 0.05 },
-]
-bearings = [
-  { node = 0, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
-  { node = 6, kxx = 1.0e6, kyy = 0.8e6, cxx = 100.0, cyy = 100.0 },
-]
-nonlinear = [ { kind = "rub", node = 4, clearance = 1e-2, stiffness = 1e8, friction = 0.2, radius = 0.025 } ]
-loads = [ { kind = "unbalance", node = 4, magnitude = 1e-4 } ]
-[[analysis]]
-name = "hb"
-kind = "frf"
-parameter = "speed"
-range = [10.0, 400.0]
-"#;
-    let fe = whirl::study::resolve("b.toml", text)
-        .unwrap()
-        .model
-        .matrix()
-        .unwrap()
-        .clone();
+    let fe = two_disk(
+        6,
+        "clearance = 1e-2, stiffness = 1e8, friction = 0.2, radius = 0.025",
+    );
     let hb2 = HarmonicOptions {
         harmonics: 2,
         ..Default::default()
@@ -467,6 +476,56 @@ fn reduction(c: &mut Criterion) {
     g.finish();
 }
 
+/// Harmonic balance of a 10 004-DOF rotor: studies/two_disk_rub.toml's rotor meshed into
+/// 2500 elements (the disks at nodes 833 and 1667, the rub at the larger one), continued in
+/// speed over 70 → 72 rad/s (16 points, H = 5, 128 AFT samples), condensed on the rub's two
+/// DOFs: the other 10 002 are eliminated by one sparse LU per harmonic and speed, and no dense
+/// matrix is made. With Hill stability (Arnoldi on the 220 088 companion states) and without.
+fn large_condensed_hb(c: &mut Criterion) {
+    use whirl::continuation::ContinuationOptions;
+    use whirl::harmonic::response::{continue_balance, speed_balance};
+    use whirl::harmonic::HarmonicOptions;
+    use whirl::system::{SecondOrderSystem, Silent};
+    whirl::linalg::init_single_threaded();
+    let model = two_disk(
+        2500,
+        "clearance = 1.0e-4, stiffness = 2.0e6, friction = 0.1, radius = 0.025, smoothing = 2.0e-6",
+    );
+    assert_eq!(model.ndof(), 10_004);
+    let hb = HarmonicOptions {
+        harmonics: 5,
+        samples: 128,
+        ..Default::default()
+    };
+    let mut g = c.benchmark_group("large_condensed_hb");
+    g.sample_size(10);
+    for stability in [false, true] {
+        let opts = ContinuationOptions {
+            stability,
+            step_max: 0.1,
+            ..Default::default()
+        };
+        let name = if stability {
+            "stability"
+        } else {
+            "no_stability"
+        };
+        g.bench_function(format!("rotor_10004_dof_speed_H5_{name}"), |b| {
+            b.iter(|| {
+                let mut hb = speed_balance(model.clone(), &hb, 70.0, 1).reporting(vec![6668, 6669]);
+                black_box(continue_balance(
+                    &mut hb,
+                    (70.0, 72.0),
+                    &opts,
+                    6668,
+                    &mut Silent,
+                ))
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     rotor,
     benches,
@@ -474,6 +533,7 @@ criterion_group!(
     large_rotors,
     nonlinear_rotors,
     film_bearings,
-    reduction
+    reduction,
+    large_condensed_hb
 );
 criterion_main!(rotor);

@@ -29,6 +29,8 @@ use whirl::modal::{
 };
 use whirl::system::SecondOrderSystem;
 
+mod support;
+
 const STEEL: Material = Material {
     density: 7810.0,
     youngs_modulus: 211e9,
@@ -199,4 +201,225 @@ fn unbalance_response_of_a_2000_element_line_shaft_matches_the_closed_form() {
         !r.has_dense_matrices(),
         "a sparse analysis made a dense matrix"
     );
+}
+
+/// ω₁ of the Euler–Bernoulli span, π² √(EI/ρA) / l² [rad/s], with EI and ρA.
+fn span_constants() -> (f64, f64, f64) {
+    let area = std::f64::consts::PI * DIAMETER * DIAMETER / 4.0;
+    let ei = STEEL.youngs_modulus * std::f64::consts::PI * DIAMETER.powi(4) / 64.0;
+    let w1 = std::f64::consts::PI.powi(2) * (ei / (STEEL.density * area)).sqrt() / SPAN.powi(2);
+    (w1, ei, STEEL.density * area)
+}
+
+/// Harmonic balance condensed on a rub at the first midspan of the 8004-DOF line shaft
+/// (Euler–Bernoulli, undamped; the unbalances as above), with a clearance it never reaches,
+/// continued in speed from 0.5ω₁ to 0.6ω₁ at H = 1: the 8002 other DOFs are eliminated by
+/// one sparse LU per harmonic, so every point's amplitude at the rub must be the closed form
+/// of the module doc (tolerance 1e-5 as the linear response's: same mesh; observed ~2e-7),
+/// and no dense matrix (512 MB) may have been made, by the balance, its eliminations or
+/// its reporting of two DOFs.
+#[test]
+fn condensed_hb_of_a_2000_element_line_shaft_matches_the_closed_form() {
+    use whirl::continuation::ContinuationOptions;
+    use whirl::harmonic::response::{continue_balance, speed_balance};
+    use whirl::harmonic::HarmonicOptions;
+    use whirl::models::{Load, Loads, MechanicalModel, Structure};
+    let r = long_shaft(false, 0.0);
+    let (w1, ei, rho_a) = span_constants();
+    let me = 1e-4;
+    let node = PER_SPAN / 2;
+    let (x, y) = (4 * node, 4 * node + 1);
+    assert_eq!(r.dof_labels()[x], format!("node{node}.x"));
+    let loads = Loads {
+        list: (0..SPANS)
+            .map(|k| {
+                let d = 4 * (k * PER_SPAN + PER_SPAN / 2);
+                Load::Unbalance {
+                    x: d,
+                    y: d + 1,
+                    magnitude: me,
+                    phase: if k % 2 == 0 {
+                        0.0
+                    } else {
+                        std::f64::consts::PI
+                    },
+                }
+            })
+            .collect(),
+    };
+    let rub = whirl::elements::Rub::new(x, y, 1.0, 1e6, 0.0);
+    let model = MechanicalModel::rotor(r, 0.5 * w1, vec![Box::new(rub)], loads);
+    let hb_opts = HarmonicOptions {
+        harmonics: 1,
+        condense: Some(true),
+        ..Default::default()
+    };
+    let mut hb = speed_balance(model, &hb_opts, 0.5 * w1, 1).reporting(vec![x, y]);
+    let opts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let c = continue_balance(
+        &mut hb,
+        (0.5 * w1, 0.6 * w1),
+        &opts,
+        x,
+        &mut whirl::system::Silent,
+    );
+    assert!(c.status.is_success(), "{:?}", c.status);
+    assert_eq!(c.dofs.as_deref(), Some(&[x, y][..]));
+    assert!(c.points.len() >= 3);
+    let mut worst = 0.0f64;
+    for p in &c.points {
+        let omega = p.parameter;
+        let beta = (rho_a * omega * omega / ei).powf(0.25);
+        let h = beta * SPAN / 2.0;
+        let want = (me * omega * omega * (h.tan() - h.tanh()) / (4.0 * ei * beta.powi(3))).abs();
+        for got in &p.amplitudes {
+            worst = worst.max(((got - want) / want).abs());
+        }
+    }
+    println!(
+        "{} points: worst relative error {worst:.2e}",
+        c.points.len()
+    );
+    assert!(worst < 1e-5, "{worst:e}");
+    let Structure::Rotor(r) = hb.system.structure() else {
+        panic!("a rotor")
+    };
+    assert!(
+        !r.has_dense_matrices(),
+        "the condensed balance made a dense matrix"
+    );
+}
+
+/// A 10-span line shaft of 1000 elements (4004 DOF, above the 3000 of the dense analyses) with
+/// viscous dampers at the midspans and a rub at the first one that the unbalances push into
+/// contact, as a study: `frf` in speed is condensed on the rub by itself, and its files hold
+/// only the rub's DOFs (`dofs` absent: above 3000 DOFs every DOF at every point would be
+/// megabytes); `dofs = [...]` picks others; a time-domain analysis is refused at its kind.
+/// Reference for the orbit: the full balance's own residual on all n(2H+1) = 28 028
+/// equations at the last point's reconstructed orbit (the dense full balance, 128 MB a
+/// matrix, made here only to check): 1e-9 of the largest unbalance force m e Ω².
+#[test]
+fn a_4004_dof_rotor_with_a_rub_runs_condensed_from_a_study() {
+    use whirl::continuation::ContinuationOptions;
+    use whirl::harmonic::response::{continue_balance, speed_balance};
+    use whirl::harmonic::{HarmonicBalance, HarmonicOptions};
+    use whirl::system::{ParamId, Residual};
+    let spans = 10;
+    let mut bearings: Vec<String> = (0..=spans)
+        .map(|k| format!("{{ node = {}, kxx = 1e14, kyy = 1e14 }}", 100 * k))
+        .collect();
+    bearings.extend(
+        (0..spans).map(|k| format!("{{ node = {}, cxx = 300.0, cyy = 300.0 }}", 100 * k + 50)),
+    );
+    let loads: Vec<String> = (0..spans)
+        .map(|k| {
+            let phase = if k % 2 == 0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
+            format!(
+                "{{ kind = \"unbalance\", node = {}, magnitude = 1e-4, phase = {phase:?} }}",
+                100 * k + 50
+            )
+        })
+        .collect();
+    let study = |analysis: &str| {
+        format!(
+            "name = \"large\"\n[model]\nkind = \"rotor\"\n\
+             material = {{ density = 7810.0, youngs_modulus = 211e9, shear_modulus = 81.2e9 }}\n\
+             shaft = [ {{ length = 10.0, outer_diameter = 0.05, elements = 1000 }} ]\n\
+             bearings = [ {} ]\n\
+             nonlinear = [ {{ kind = \"rub\", node = 50, clearance = 5.0e-5, stiffness = 2.0e6, \
+             friction = 0.1, radius = 0.025, smoothing = 2.0e-6 }} ]\n\
+             loads = [ {} ]\n[[analysis]]\nname = \"a\"\n{analysis}",
+            bearings.join(", "),
+            loads.join(", ")
+        )
+    };
+    let frf = "kind = \"frf\"\nparameter = \"speed\"\nrange = [560.0, 600.0]\nharmonics = 3\n\
+               response_dof = 200\ncontinuation = { stability = false }\n";
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("large.toml");
+    std::fs::write(&file, study(frf)).unwrap();
+    let json = support::run_only(file.to_str().unwrap(), "a", &tmp.path().join("out"));
+    assert_eq!(json["ndof"], 4004);
+    assert_eq!(json["dofs"], serde_json::json!([200, 201]));
+    let csv = std::fs::read_to_string(tmp.path().join("out/a.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "speed,amplitude,amp_200,amp_201,stable"
+    );
+    // Contact: the rub's DOF passes its clearance on the branch.
+    let peak = json["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["amplitude"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!(peak > 5.0e-5, "{peak}");
+
+    // Listed DOFs (the response DOF added), and the refusals above 3000 DOFs.
+    let listed = frf.replace(
+        "response_dof = 200",
+        "response_dof = 200\ndofs = [2000, 2001]",
+    );
+    let s = whirl::study::resolve("large.toml", &study(&listed)).unwrap();
+    assert_eq!(s.analyses[0].reported_dofs(), Some(&vec![2000, 2001, 200]));
+    for (analysis, key) in [
+        (
+            "kind = \"time_series\"\nset = { speed = 500.0 }\nduration = 0.01\n",
+            "kind",
+        ),
+        (
+            &frf.replace("harmonics = 3", "harmonics = 3\ncondense = false"),
+            "condense",
+        ),
+    ] {
+        let Err(e) = whirl::study::resolve("large.toml", &study(analysis)) else {
+            panic!("accepted: {analysis}")
+        };
+        let e = e.to_string();
+        assert!(e.contains("4004 DOFs"), "{e}");
+        assert!(e.contains(&format!("analysis[0].{key}")), "{e}");
+    }
+
+    // The orbit against the full balance's equations.
+    let s = whirl::study::resolve("large.toml", &study(frf)).unwrap();
+    let model = s.model.matrix().unwrap().clone();
+    let hb_opts = HarmonicOptions {
+        harmonics: 3,
+        condense: Some(true),
+        ..Default::default()
+    };
+    let opts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let mut hb = speed_balance(model.clone(), &hb_opts, 560.0, 1);
+    let c = continue_balance(
+        &mut hb,
+        (560.0, 600.0),
+        &opts,
+        200,
+        &mut whirl::system::Silent,
+    );
+    assert!(c.status.is_success(), "{:?}", c.status);
+    let end = c.points.last().unwrap();
+    let p = end.parameter;
+    let full_opts = HarmonicOptions {
+        condense: Some(false),
+        ..hb_opts
+    };
+    let mut full =
+        HarmonicBalance::new(model, &full_opts, ParamId("speed".into()), p).with_order(1.0);
+    let mut r = vec![0.0; full.dim()];
+    full.residual_into(&end.coefficients, p, &mut r);
+    let worst = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let force = 1e-4 * p * p;
+    println!("full residual {worst:.2e} N of {force:.2} N");
+    assert!(worst < 1e-9 * force, "{worst:e}");
 }

@@ -293,8 +293,15 @@ pub fn limit_cycles<S: SecondOrderSystem + Clone>(
         .iter_mut()
         .map(|p| p.state.pop().unwrap_or(f64::NAN))
         .collect();
-    let mut curve =
-        super::response::curve_from_branch(branch, "limit_cycles", None, response_dof, n, &hb_out);
+    let mut curve = super::response::curve_from_branch(
+        branch,
+        "limit_cycles",
+        None,
+        response_dof,
+        n,
+        None,
+        &hb_out,
+    );
     for (p, w) in curve.points.iter_mut().zip(frequencies) {
         p.frequency = Some(w);
     }

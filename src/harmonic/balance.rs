@@ -131,7 +131,7 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     /// `param` resolved once against the system (target `Omega` for ω).
     handle: Param,
     /// ω = order × p when the excitation is tied to the parameter (synchronous with the speed).
-    order: Option<f64>,
+    pub(super) order: Option<f64>,
     /// Base frequency of the last synthesis (the AFT samples' time step follows from it).
     sample_w: f64,
     pub(super) n: usize,
@@ -175,6 +175,8 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     /// Orders of the stability eigenproblems solved (sum, count): the dense Hill matrix's
     /// 2n(2H+1), or the Krylov dimension.
     pub(super) stability_orders: (usize, usize),
+    /// The DOFs whose coefficients a reported state holds (`None`: every DOF).
+    pub(super) report: Option<Vec<usize>>,
 }
 
 impl<S: SecondOrderSystem> HarmonicBalance<S> {
@@ -273,6 +275,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             nl_pos: nl_dofs.clone(),
             condensation: None,
             stability_orders: (0, 0),
+            report: None,
             nl_dofs,
             fft,
             ifft,
@@ -283,6 +286,19 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     /// Number of DOFs n.
     pub fn ndof(&self) -> usize {
         self.n
+    }
+
+    /// Reports only the coefficients of `dofs` (distinct, each < n): a reported state then
+    /// holds `dofs.len()` per block, in the order given, and a condensed balance reconstructs
+    /// only those (a large model's every DOF at every point is what this saves).
+    pub fn reporting(mut self, dofs: Vec<usize>) -> Self {
+        self.report = Some(dofs);
+        self
+    }
+
+    /// The DOFs a reported state holds (`None`: every DOF).
+    pub fn reported_dofs(&self) -> Option<&[usize]> {
+        self.report.as_deref()
     }
     /// The DOFs the nonlinear elements act on (sorted).
     pub fn nonlinear_dofs(&self) -> &[usize] {
@@ -836,7 +852,14 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
     }
 
     fn reported_state(&mut self, x: &[f64], p: f64) -> Vec<f64> {
-        self.expand(x, p)
+        match self.report.take() {
+            None => self.expand(x, p),
+            Some(dofs) => {
+                let out = self.expand_dofs(x, p, &dofs);
+                self.report = Some(dofs);
+                out
+            }
+        }
     }
 
     fn floquet_multipliers(&mut self, x: &[f64], p: f64) -> Option<Vec<crate::linalg::C64>> {

@@ -169,6 +169,8 @@ pub(crate) struct Split {
     pub keep: Vec<usize>,
     /// Eliminated DOFs b (sorted).
     pub drop: Vec<usize>,
+    /// Per DOF: whether it is retained, and its index among the retained or the eliminated.
+    slot: Vec<(bool, usize)>,
     /// Z_bb's sparse pattern and analysis, on large FE models.
     sparse: Option<SparseZ>,
 }
@@ -182,6 +184,118 @@ impl Split {
 
 /// Eliminations kept.
 const CACHE: usize = 4;
+
+/// The linear part's M, C, K as the condensation reads them: dense, or their values on the
+/// system's structural sparse pattern (an FE rotor: no dense copy is ever made).
+pub(crate) enum Linear<'a> {
+    Dense([&'a Mat<f64>; 3]),
+    Sparse {
+        start: &'a [usize],
+        rows: &'a [usize],
+        values: [Vec<f64>; 3],
+    },
+}
+
+impl<'a> Linear<'a> {
+    /// The matrices of `system` at its current parameters, on its sparse pattern if it has one.
+    pub fn of<S: SecondOrderSystem + ?Sized>(system: &'a S) -> Self {
+        match system.sparse_pattern() {
+            Some((start, rows)) => {
+                let nnz = rows.len();
+                let mut values = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
+                let [m, c, k] = &mut values;
+                system.sparse_values_into([m, c, k]);
+                Linear::Sparse {
+                    start,
+                    rows,
+                    values,
+                }
+            }
+            None => Linear::Dense([system.mass(), system.damping(), system.stiffness()]),
+        }
+    }
+
+    /// Calls `f(i, j, m, c, k)` for every stored entry (every entry of a dense matrix).
+    pub fn for_each(&self, mut f: impl FnMut(usize, usize, f64, f64, f64)) {
+        match self {
+            Linear::Dense([m, c, k]) => {
+                for j in 0..m.ncols() {
+                    for i in 0..m.nrows() {
+                        f(i, j, m[(i, j)], c[(i, j)], k[(i, j)]);
+                    }
+                }
+            }
+            Linear::Sparse {
+                start,
+                rows,
+                values: [m, c, k],
+            } => {
+                for j in 0..start.len() - 1 {
+                    for q in start[j]..start[j + 1] {
+                        f(rows[q], j, m[q], c[q], k[q]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether C has a non-zero entry.
+    pub fn damped(&self) -> bool {
+        let mut any = false;
+        self.for_each(|_, _, _, c, _| any |= c != 0.0);
+        any
+    }
+
+    /// M and C on their non-zeros.
+    pub fn mass_damping_columns(&self) -> [crate::linalg::Columns; 2] {
+        let mut out = [crate::linalg::Columns::default(), Default::default()];
+        match self {
+            Linear::Dense([m, c, _]) => {
+                out[0].fill_from(m.as_ref());
+                out[1].fill_from(c.as_ref());
+            }
+            Linear::Sparse {
+                start,
+                rows,
+                values,
+            } => {
+                for (col, v) in out.iter_mut().zip(values) {
+                    col.set_pattern(start, rows);
+                    col.values_mut().copy_from_slice(v);
+                }
+            }
+        }
+        out
+    }
+
+    /// Adds Λ(w) x of a full state (n DOFs per block, H harmonics) to `out`, or with
+    /// `derivative` ∂Λ/∂w x: block k has cos rows (K − k²w²M) c + kwC s and sin rows
+    /// (K − k²w²M) s − kwC c.
+    pub fn add_balance(&self, x: &[f64], w: f64, h: usize, derivative: bool, out: &mut [f64]) {
+        let n = x.len() / (2 * h + 1);
+        for kh in 0..=h {
+            let k = kh as f64;
+            let (dm, dc, dk) = if derivative {
+                (-2.0 * k * k * w, k, 0.0)
+            } else {
+                (-k * k * w * w, k * w, 1.0)
+            };
+            if kh == 0 {
+                if dk != 0.0 {
+                    self.for_each(|i, j, _, _, kv| out[i] += kv * x[j]);
+                }
+                continue;
+            }
+            let (rc, rs) = ((2 * kh - 1) * n, 2 * kh * n);
+            self.for_each(|i, j, mv, cv, kv| {
+                let d = dk * kv + dm * mv;
+                let g = dc * cv;
+                out[rc + i] += d * x[rc + j] + g * x[rs + j];
+                out[rs + i] += d * x[rs + j] - g * x[rc + j];
+            });
+        }
+    }
+}
 
 /// Complex coefficient of harmonic k of DOF `i` in a real block layout with `stride` DOFs
 /// per block: z = c − i s (k = 0: c₀).
@@ -213,8 +327,20 @@ impl Condensation {
         let sparse = pattern
             .filter(|_| drop.len() > SPARSE_ABOVE)
             .and_then(|p| SparseZ::new(p, &drop, n));
+        let mut slot = vec![(false, 0); n];
+        keep.iter()
+            .enumerate()
+            .for_each(|(i, &d)| slot[d] = (true, i));
+        drop.iter()
+            .enumerate()
+            .for_each(|(i, &d)| slot[d] = (false, i));
         Condensation {
-            dofs: Split { keep, drop, sparse },
+            dofs: Split {
+                keep,
+                drop,
+                slot,
+                sparse,
+            },
             levels: Vec::new(),
             krylov: 0,
         }
@@ -224,15 +350,14 @@ impl Condensation {
     /// full forcing `force` (real block layout, n per block), built unless cached. `None`
     /// when some Z_bb is singular or not finite.
     #[allow(clippy::too_many_arguments)]
-    pub fn level(
+    pub fn level<'l>(
         &mut self,
         p: f64,
         sigma: f64,
         w: f64,
         h: usize,
-        (m, c, k): (&Mat<f64>, &Mat<f64>, &Mat<f64>),
+        linear: impl FnOnce() -> Linear<'l>,
         force: impl FnOnce() -> Vec<f64>,
-        sparse_values: impl FnOnce() -> [Vec<f64>; 3],
         inverse: bool,
     ) -> Option<(&Level, &Split)> {
         let key = (p.to_bits(), sigma.to_bits(), w.to_bits());
@@ -241,7 +366,7 @@ impl Condensation {
         }
         let force = force();
         let d = &self.dofs;
-        let values = d.sparse.as_ref().map(|_| sparse_values());
+        let linear = linear();
         let n = d.keep.len() + d.drop.len();
         let (na, nb) = (d.keep.len(), d.drop.len());
         let mut lev = Level {
@@ -257,18 +382,36 @@ impl Condensation {
         for kh in 0..=h {
             let s = C64::new(sigma, kh as f64 * w);
             let s2 = s * s;
-            let z = |i: usize, j: usize| C64::new(k[(i, j)], 0.0) + s * c[(i, j)] + s2 * m[(i, j)];
-            let zab = Mat::<C64>::from_fn(na, nb, |i, j| z(d.keep[i], d.drop[j]));
-            let mut x = Mat::<C64>::from_fn(nb, na, |i, j| z(d.drop[i], d.keep[j]));
-            let lu = match (&d.sparse, &values) {
-                (Some(sp), Some([vm, vc, vk])) => Factor::Sparse(sp.factor(s, [vm, vc, vk])?),
-                _ => Factor::Dense(
-                    Mat::<C64>::from_fn(nb, nb, |i, j| z(d.drop[i], d.drop[j])).partial_piv_lu(),
-                ),
+            let (mut zab, mut x, mut sc) =
+                (Mat::zeros(na, nb), Mat::zeros(nb, na), Mat::zeros(na, na));
+            let mut zbb = d.sparse.is_none().then(|| Mat::<C64>::zeros(nb, nb));
+            linear.for_each(|i, j, mv, cv, kv| {
+                let z = C64::new(kv, 0.0) + s * cv + s2 * mv;
+                match (d.slot[i], d.slot[j]) {
+                    ((true, a), (true, b)) => sc[(a, b)] += z,
+                    ((true, a), (false, b)) => zab[(a, b)] += z,
+                    ((false, a), (true, b)) => x[(a, b)] += z,
+                    ((false, a), (false, b)) => {
+                        if let Some(zbb) = zbb.as_mut() {
+                            zbb[(a, b)] += z
+                        }
+                    }
+                }
+            });
+            let lu = match (&d.sparse, &linear, zbb) {
+                (
+                    Some(sp),
+                    Linear::Sparse {
+                        values: [vm, vc, vk],
+                        ..
+                    },
+                    _,
+                ) => Factor::Sparse(sp.factor(s, [vm, vc, vk])?),
+                (_, _, Some(zbb)) => Factor::Dense(zbb.partial_piv_lu()),
+                _ => unreachable!("a sparse Z_bb is made on a sparse pattern"),
             };
             let solve = |rhs: MatMut<'_, C64>| lu.solve(d.sparse.as_ref(), rhs);
             solve(x.as_mut());
-            let mut sc = Mat::<C64>::from_fn(na, na, |i, j| z(d.keep[i], d.keep[j]));
             sub_product(sc.as_mut(), &zab, &x);
             let mut r = Mat::<C64>::from_fn(nb, 1, |i, _| complex_at(&force, n, kh, d.drop[i]));
             solve(r.as_mut());
@@ -352,6 +495,32 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         full
     }
 
+    /// The coefficients of `dofs` only (`dofs.len()` per block, in their order) of the
+    /// unknowns `x` at `p`; NaN where the elimination is singular.
+    pub fn expand_dofs(&mut self, x: &[f64], p: f64, dofs: &[usize]) -> Vec<f64> {
+        let (n, nb) = (dofs.len(), 2 * self.h + 1);
+        let mut out = vec![f64::NAN; n * nb];
+        let Some(mut cond) = self.condensation.take() else {
+            for b in 0..nb {
+                for (i, &d) in dofs.iter().enumerate() {
+                    out[b * n + i] = x[b * self.n + d];
+                }
+            }
+            return out;
+        };
+        self.apply_param(p);
+        if let Some((lev, split)) = self.eliminate(&mut cond, p, 0.0, false) {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            for k in 0..=self.h {
+                for (i, &d) in dofs.iter().enumerate() {
+                    add_complex_at(&mut out, n, k, i, lev.coefficient(split, x, true, k, d));
+                }
+            }
+        }
+        self.condensation = Some(cond);
+        out
+    }
+
     /// The elimination at `p` (already applied) and shift σ; with `inverse`, Z_bb⁻¹ formed
     /// for many solves.
     pub(super) fn eliminate<'c>(
@@ -362,21 +531,13 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         inverse: bool,
     ) -> Option<(&'c Level, &'c Split)> {
         let w = self.base_frequency(p);
-        let sys = &self.system;
-        let mats = (sys.mass(), sys.damping(), sys.stiffness());
         let force = || {
             let mut f = vec![0.0; self.n * (2 * self.h + 1)];
             self.add_forcing(&mut f, -1.0);
             f
         };
-        let sparse_values = || {
-            let nnz = sys.sparse_pattern().map_or(0, |(_, rows)| rows.len());
-            let mut v = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
-            let [a, b, c] = &mut v;
-            sys.sparse_values_into([a, b, c]);
-            v
-        };
-        cond.level(p, sigma, w, self.h, mats, force, sparse_values, inverse)
+        let linear = || Linear::of(&self.system);
+        cond.level(p, sigma, w, self.h, linear, force, inverse)
     }
 
     pub(super) fn condensed_residual(&mut self, x: &[f64], p: f64, out: &mut [f64]) {
@@ -418,7 +579,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         let mut dnl = vec![0.0; self.stride * (2 * self.h + 1)];
         if self.in_omega() {
             self.omega = p;
-            self.add_dlinear_domega(&full, &mut d);
+            let nu = self.nu as f64;
+            Linear::of(&self.system).add_balance(&full, p / nu, self.h, true, &mut d);
+            d.iter_mut().for_each(|v| *v /= nu);
             self.add_dnonlinear_domega(x, &mut dnl);
         } else {
             let hstep = crate::system::fd_step(p);
@@ -428,7 +591,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
                 self.apply_param(q);
                 let w = self.base_frequency(q);
                 r.iter_mut().chain(rn.iter_mut()).for_each(|v| *v = 0.0);
-                self.add_linear_on_pattern(&full, w, &mut r);
+                Linear::of(&self.system).add_balance(&full, w, self.h, false, &mut r);
                 self.add_forcing(&mut r, 1.0);
                 self.synthesize(x, w);
                 self.sample_forces(false);
@@ -451,42 +614,6 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         }
         self.condensation = Some(cond);
         out.iter_mut().zip(&dnl).for_each(|(a, b)| *a += b);
-    }
-
-    /// Adds Λ(w) x of a full state to `out`, on the structural sparse pattern when the
-    /// system has one (O(nnz) a block), else densely.
-    fn add_linear_on_pattern(&self, x: &[f64], w: f64, out: &mut [f64]) {
-        let Some((start, rows)) = self.system.sparse_pattern() else {
-            return self.add_linear(x, w, out);
-        };
-        let nnz = rows.len();
-        let mut v = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
-        let [vm, vc, vk] = &mut v;
-        self.system.sparse_values_into([vm, vc, vk]);
-        let n = self.n;
-        // Block k: cos rows (K − k²w²M) c + kwC s, sin rows (K − k²w²M) s − kwC c.
-        for k in 0..=self.h {
-            let kw = k as f64 * w;
-            let (rc, rs) = if k == 0 {
-                (0, 0)
-            } else {
-                ((2 * k - 1) * n, 2 * k * n)
-            };
-            for j in 0..n {
-                let (cj, sj) = (x[rc + j], if k == 0 { 0.0 } else { x[rs + j] });
-                for q in start[j]..start[j + 1] {
-                    let i = rows[q];
-                    let d = vk[q] - kw * kw * vm[q];
-                    let g = kw * vc[q];
-                    if k == 0 {
-                        out[i] += vk[q] * cj;
-                    } else {
-                        out[rc + i] += d * cj + g * sj;
-                        out[rs + i] += d * sj - g * cj;
-                    }
-                }
-            }
-        }
     }
 
     pub(super) fn condensed_linear_guess(&mut self, p: f64) -> Vec<f64> {
@@ -585,17 +712,13 @@ impl Level {
         }
     }
 
-    /// The eliminated DOFs' coefficients z_b = r − X z_a (`forced`) or −X z_a, written into
-    /// the full real layout `full` (n per block) together with z_a.
-    pub fn expand(&self, cond: &Split, x: &[f64], forced: bool, full: &mut [f64]) {
-        let (na, nb) = (cond.keep.len(), cond.drop.len());
-        let n = na + nb;
-        full.iter_mut().for_each(|v| *v = 0.0);
-        for k in 0..=self.h() {
-            for (i, &d) in cond.keep.iter().enumerate() {
-                add_complex_at(full, n, k, d, complex_at(x, na, k, i));
-            }
-            for (i, &d) in cond.drop.iter().enumerate() {
+    /// The complex coefficient of harmonic k of DOF `dof` at the condensed state `x`: z_a
+    /// itself on a retained DOF, z_b = r − X z_a (`forced`) or −X z_a on an eliminated one.
+    pub fn coefficient(&self, cond: &Split, x: &[f64], forced: bool, k: usize, dof: usize) -> C64 {
+        let na = cond.keep.len();
+        match cond.slot[dof] {
+            (true, i) => complex_at(x, na, k, i),
+            (false, i) => {
                 let mut v = if forced {
                     self.r[k][i]
                 } else {
@@ -604,7 +727,19 @@ impl Level {
                 for j in 0..na {
                     v -= self.x[k][(i, j)] * complex_at(x, na, k, j);
                 }
-                add_complex_at(full, n, k, d, v);
+                v
+            }
+        }
+    }
+
+    /// The eliminated DOFs' coefficients z_b = r − X z_a (`forced`) or −X z_a, written into
+    /// the full real layout `full` (n per block) together with z_a.
+    pub fn expand(&self, cond: &Split, x: &[f64], forced: bool, full: &mut [f64]) {
+        let n = cond.slot.len();
+        full.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..=self.h() {
+            for d in 0..n {
+                add_complex_at(full, n, k, d, self.coefficient(cond, x, forced, k, d));
             }
         }
     }

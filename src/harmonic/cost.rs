@@ -82,8 +82,7 @@ impl HarmonicOptions {
     pub fn condensed_on<S: SecondOrderSystem + ?Sized>(&self, system: &S) -> Option<Condensed> {
         let n = system.ndof();
         let dofs = super::balance::nonlinear_dofs(system);
-        let c = system.damping();
-        let damped = (0..n).any(|j| (0..n).any(|i| c[(i, j)] != 0.0));
+        let damped = super::condensed::Linear::of(system).damped();
         let m = dofs.len();
         self.condenses(n, m, damped).then(|| Condensed {
             retained: m,

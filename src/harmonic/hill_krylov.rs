@@ -19,7 +19,7 @@
 //! *Numerical Methods for Large Eigenvalue Problems*, §6.2 and §7.1).
 
 use super::balance::HarmonicBalance;
-use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
+use super::condensed::{add_complex_at, complex_at, Condensation, Level, Linear, Split};
 use crate::linalg::{Columns, Lu, C64};
 use crate::modal::arnoldi::{Krylov, Operator, RitzTest};
 use crate::system::SecondOrderSystem;
@@ -116,13 +116,14 @@ fn exponents<S: SecondOrderSystem>(
     let n = hb.ndof();
     let h = hb.harmonics();
     let big = n * (2 * h + 1);
+    let [m, c] = Linear::of(&hb.system).mass_damping_columns();
     let mut op = HillOperator {
         n,
         h,
         w,
         sigma,
-        m: columns(hb.system.mass()),
-        c: columns(hb.system.damping()),
+        m,
+        c,
         cond,
         lev,
         j1,
@@ -218,12 +219,6 @@ fn settled(
         }
     }
     Some(proof.then_some(ev))
-}
-
-fn columns(m: &Mat<f64>) -> Columns {
-    let mut c = Columns::default();
-    c.fill_from(m.as_ref());
-    c
 }
 
 /// (A − σI)⁻¹ of Hill's companion form on the scaled state (u, v / w).

@@ -17,7 +17,7 @@ pub struct CurvePoint {
     pub parameter: f64,
     /// max over one period of |q| at the response DOF [m or rad].
     pub amplitude: f64,
-    /// max over one period of |q_i| for every DOF i.
+    /// max over one period of |q_i| for every DOF i (or each of the curve's `dofs`).
     pub amplitudes: Vec<f64>,
     /// Stability by Hill's method, when computed.
     pub stable: Option<bool>,
@@ -25,7 +25,8 @@ pub struct CurvePoint {
     pub multipliers: Vec<[f64; 2]>,
     /// Index into `events` when this point is a located special point.
     pub event: Option<usize>,
-    /// Fourier coefficients, block by block [c₀ | c₁ | s₁ | …], n DOFs per block.
+    /// Fourier coefficients, block by block [c₀ | c₁ | s₁ | …], n DOFs per block (or the
+    /// curve's `dofs`).
     pub coefficients: Vec<f64>,
     /// The orbit's own frequency ω [rad/s] on a branch of free (autonomous) orbits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -67,6 +68,10 @@ pub struct ResponseCurve {
     pub response_label: Option<String>,
     /// Number of DOFs.
     pub ndof: usize,
+    /// The DOFs `amplitudes` and `coefficients` hold, in their order, when not every DOF
+    /// (a large model reports its elements' DOFs and the response DOF, or the study's `dofs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dofs: Option<Vec<usize>>,
     /// Highest harmonic H.
     pub harmonics: usize,
     /// Subharmonic order ν.
@@ -122,23 +127,30 @@ pub fn dof_amplitudes(state: &[f64], n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Converts a branch of HB states into a response curve.
+/// Converts a branch of HB states of an `n`-DOF model into a response curve; `dofs`: the
+/// DOFs its states hold when not every DOF (`response_dof` among them).
 pub fn curve_from_branch(
     branch: Branch,
     kind: &str,
     omega: Option<f64>,
     response_dof: usize,
     n: usize,
+    dofs: Option<&[usize]>,
     hb: &HarmonicOptions,
 ) -> ResponseCurve {
+    let (held, at) = match dofs {
+        Some(d) => (d.len(), d.iter().position(|&i| i == response_dof)),
+        None => (n, Some(response_dof)),
+    };
+    let at = at.expect("the response DOF is reported");
     let points: Vec<CurvePoint> = branch
         .points
         .into_iter()
         .map(|p| {
-            let amplitudes = dof_amplitudes(&p.state, n);
+            let amplitudes = dof_amplitudes(&p.state, held);
             CurvePoint {
                 parameter: p.parameter,
-                amplitude: amplitudes[response_dof],
+                amplitude: amplitudes[at],
                 amplitudes,
                 stable: p.stable,
                 multipliers: p.multipliers,
@@ -157,6 +169,7 @@ pub fn curve_from_branch(
         response_dof,
         response_label: None,
         ndof: n,
+        dofs: dofs.map(<[usize]>::to_vec),
         harmonics: hb.harmonics,
         subharmonic: hb.subharmonic,
         samples: hb.sample_count(),
@@ -183,18 +196,8 @@ pub fn continue_response<S: SecondOrderSystem>(
     response_dof: usize,
     observer: &mut dyn Observer,
 ) -> ResponseCurve {
-    let is_omega = param.is_omega();
-    let kind = if is_omega { "frf" } else { "continuation" };
-    let hb = condensed_if(HarmonicBalance::new(system, hb_opts, param, omega), hb_opts);
-    continue_hb(
-        hb,
-        kind,
-        (from, to),
-        opts,
-        (!is_omega).then_some(omega),
-        response_dof,
-        observer,
-    )
+    let mut hb = response_balance(system, hb_opts, param, omega);
+    continue_balance(&mut hb, (from, to), opts, response_dof, observer)
 }
 
 /// Continues the synchronous HB response of `system` in its spin speed Ω from `from` to `to`
@@ -212,6 +215,28 @@ pub fn continue_in_speed<S: SecondOrderSystem>(
     response_dof: usize,
     observer: &mut dyn Observer,
 ) -> ResponseCurve {
+    let mut hb = speed_balance(system, hb_opts, from, order);
+    continue_balance(&mut hb, (from, to), opts, response_dof, observer)
+}
+
+/// The balance [`continue_response`] continues: in `param`, ω held at `omega` unless `param`
+/// is ω, condensed when `hb_opts` ask for it or it pays ([`HarmonicOptions::condensed_on`]).
+pub fn response_balance<S: SecondOrderSystem>(
+    system: S,
+    hb_opts: &HarmonicOptions,
+    param: ParamId,
+    omega: f64,
+) -> HarmonicBalance<S> {
+    condensed_if(HarmonicBalance::new(system, hb_opts, param, omega), hb_opts)
+}
+
+/// The balance [`continue_in_speed`] continues: in the speed from `from`, ω = `order` · Ω.
+pub fn speed_balance<S: SecondOrderSystem>(
+    system: S,
+    hb_opts: &HarmonicOptions,
+    from: f64,
+    order: usize,
+) -> HarmonicBalance<S> {
     let hb = HarmonicBalance::new(
         system,
         hb_opts,
@@ -219,8 +244,7 @@ pub fn continue_in_speed<S: SecondOrderSystem>(
         from * order as f64,
     )
     .with_order(order as f64);
-    let hb = condensed_if(hb, hb_opts);
-    continue_hb(hb, "frf", (from, to), opts, None, response_dof, observer)
+    condensed_if(hb, hb_opts)
 }
 
 /// `hb` condensed when `opts` ask for it or it pays ([`HarmonicOptions::condensed_on`]).
@@ -235,12 +259,14 @@ fn condensed_if<S: SecondOrderSystem>(
     }
 }
 
-fn continue_hb<S: SecondOrderSystem>(
-    mut hb: HarmonicBalance<S>,
-    kind: &str,
+/// Continues `hb` (from [`response_balance`] or [`speed_balance`], perhaps
+/// [`HarmonicBalance::reporting`] only some DOFs) in its parameter from `from` to `to`,
+/// starting from the linear response: an `frf` in ω or the speed, a `continuation` in any
+/// other parameter at its fixed ω.
+pub fn continue_balance<S: SecondOrderSystem>(
+    hb: &mut HarmonicBalance<S>,
     (from, to): (f64, f64),
     opts: &ContinuationOptions,
-    omega: Option<f64>,
     response_dof: usize,
     observer: &mut dyn Observer,
 ) -> ResponseCurve {
@@ -252,19 +278,26 @@ fn continue_hb<S: SecondOrderSystem>(
         condense: Some(hb.is_condensed()),
     };
     let param = hb.param().clone();
+    let frf = param.is_omega() || hb.order.is_some();
+    let (kind, omega) = if frf {
+        ("frf", None)
+    } else {
+        ("continuation", Some(hb.omega))
+    };
     let u0 = hb.linear_guess(from);
     let mut opts = opts.clone();
     if opts.state_scale == 0.0 {
-        opts.state_scale = response_scale(&mut hb, from, to, &u0);
+        opts.state_scale = response_scale(hb, from, to, &u0);
     }
     let stability = opts.stability;
-    let branch = Palc::new(&mut hb, opts, from, to, &param.0, observer).run(u0);
+    let branch = Palc::new(&mut *hb, opts, from, to, &param.0, observer).run(u0);
     let method = if hb.is_condensed() {
         "hill_krylov"
     } else {
         "hill_dense"
     };
-    let mut curve = curve_from_branch(branch, kind, omega, response_dof, n, &hb_opts);
+    let dofs = hb.reported_dofs();
+    let mut curve = curve_from_branch(branch, kind, omega, response_dof, n, dofs, &hb_opts);
     curve.stability_method = stability.then(|| method.to_string());
     curve.stability_order = hb.mean_stability_order().filter(|_| stability);
     curve

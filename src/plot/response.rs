@@ -365,6 +365,7 @@ mod tests {
             response_dof: 0,
             response_label: None,
             ndof: 1,
+            dofs: None,
             harmonics: 3,
             subharmonic: 1,
             samples: 64,

@@ -195,6 +195,18 @@ impl Consistent for ResponseCurve {
         if self.harmonics > MAX_HARMONICS {
             return Err(at("harmonics", format!("at most {MAX_HARMONICS}")));
         }
+        let held = match &self.dofs {
+            None => self.ndof,
+            Some(dofs) => {
+                for (j, &d) in dofs.iter().enumerate() {
+                    index(&format!("dofs[{j}]"), d, self.ndof, "DOFs")?;
+                }
+                if !dofs.contains(&self.response_dof) {
+                    return Err(at("dofs", "must hold `response_dof`"));
+                }
+                dofs.len()
+            }
+        };
         let hb = self.kind != "shooting";
         let blocks = 2 * self.harmonics + 1;
         for (k, p) in self.points.iter().enumerate() {
@@ -203,14 +215,14 @@ impl Consistent for ResponseCurve {
                 same(
                     &path("coefficients"),
                     p.coefficients.len(),
-                    self.ndof * blocks,
-                    "ndof × (2 harmonics + 1)",
+                    held * blocks,
+                    "DOFs held × (2 harmonics + 1)",
                 )?;
                 same(
                     &path("amplitudes"),
                     p.amplitudes.len(),
-                    self.ndof,
-                    "one per DOF",
+                    held,
+                    "one per DOF held",
                 )?;
             }
         }

@@ -49,10 +49,6 @@ pub fn resolve_in(
     let src = Source::new(file, text)?;
     let spec = super::schema::parse(&src)?;
     validate_name(&src, &spec.name, &path!["name"], "study name")?;
-    let dynamics_wanted = spec
-        .analysis
-        .iter()
-        .any(|a| !matches!(a.kind, AnalysisKind::Rotor(_)));
     let model = match &spec.model {
         ModelSpec::Rotor(r) => {
             let rotating_frame = spec.analysis.iter().any(|a| {
@@ -67,19 +63,14 @@ pub fn resolve_in(
                 &m.rotor,
                 &r.attached,
                 r.reduce.as_ref(),
-                dynamics_wanted,
+                &spec.analysis,
             )?;
             Model::Rotor(m)
         }
         ModelSpec::Ross(r) => {
             let rotor = super::ross::build(&src, r, dir)?;
-            let (dynamic, reduction) = compose_rotor(
-                &src,
-                &rotor,
-                &r.attached,
-                r.reduce.as_ref(),
-                dynamics_wanted,
-            )?;
+            let (dynamic, reduction) =
+                compose_rotor(&src, &rotor, &r.attached, r.reduce.as_ref(), &spec.analysis)?;
             Model::Rotor(super::rotor::RotorModel {
                 rotor,
                 rotating: Err("a rotor read from a ROSS file has no asymmetric sections".into()),
@@ -152,6 +143,7 @@ pub fn resolve_in(
     if spec.analysis.is_empty() {
         return Err(src.at(&[], "expected at least one [[analysis]] table"));
     }
+    complete_reported_dofs(&mut spec.analysis, &model);
     Ok(Study {
         name: spec.name,
         model,
@@ -259,20 +251,36 @@ fn resolve_response_dofs(
     };
     for (i, a) in spec.analysis.iter_mut().enumerate() {
         let given = a.common.response_dof != super::schema::UNSET_DOF;
-        let mut dofs: Vec<&mut usize> = Vec::new();
+        let mut dofs: Vec<(Vec<Seg>, &mut usize)> = Vec::new();
         if given {
-            dofs.push(&mut a.common.response_dof);
+            dofs.push((
+                path!["analysis", i, "response_dof"].to_vec(),
+                &mut a.common.response_dof,
+            ));
         } else {
             a.common.response_dof = 0;
         }
-        if let AnalysisKind::Rotor(RotorAnalysis::LimitCycles(l)) = &mut a.kind {
-            dofs.extend(l.response_dof.as_mut());
+        match &mut a.kind {
+            AnalysisKind::Rotor(RotorAnalysis::LimitCycles(l)) => dofs.extend(
+                l.response_dof
+                    .as_mut()
+                    .map(|d| (path!["analysis", i, "response_dof"].to_vec(), d)),
+            ),
+            AnalysisKind::Frf(super::schema::FrfSpec { dofs: Some(l), .. })
+            | AnalysisKind::Continuation(super::schema::ContinuationSpec {
+                dofs: Some(l), ..
+            }) => dofs.extend(
+                l.iter_mut()
+                    .enumerate()
+                    .map(|(j, d)| (path!["analysis", i, "dofs", j].to_vec(), d)),
+            ),
+            _ => {}
         }
         let (Some(m), Model::Rotor(r)) = (reduced, model) else {
             continue;
         };
         let labels = r.rotor.dof_labels();
-        for d in dofs {
+        for (at, d) in dofs {
             if *d >= labels.len() {
                 continue; // out of range: reported by the analysis's own check
             }
@@ -284,7 +292,7 @@ fn resolve_response_dofs(
                     .filter(|l| !l.starts_with("mode"))
                     .collect();
                 src.at(
-                    &path!["analysis", i, "response_dof"],
+                    &at,
                     format!(
                         "the reduction does not keep `{}`; expected one of its boundary DOFs \
                          ({}), or that DOF added to `model.reduce.boundary`",
@@ -298,33 +306,69 @@ fn resolve_response_dofs(
     Ok(())
 }
 
-/// Most DOFs of a rotor whose dynamics analyses run on dense matrices (3000: 72 MB a matrix;
-/// larger rotors await the condensed harmonic balance).
+/// The DOFs each `frf` and `continuation` writes: the listed ones with `response_dof` added
+/// when missing; absent, every DOF, except on a rotor above [`MAX_DENSE_DOFS`] (unreduced),
+/// whose every DOF at every point would be megabytes: its elements' DOFs and `response_dof`.
+fn complete_reported_dofs(analyses: &mut [AnalysisSpec], model: &Model) {
+    let large = match model {
+        Model::Rotor(r) => r
+            .dynamic
+            .as_ref()
+            .filter(|m| m.ndof() > MAX_DENSE_DOFS && m.coordinate_names().is_none()),
+        _ => None,
+    };
+    for a in analyses {
+        let response = a.common.response_dof;
+        let Some(dofs) = a.reported_dofs_mut() else {
+            continue;
+        };
+        match (dofs.as_mut(), large) {
+            (Some(list), _) if !list.contains(&response) => list.push(response),
+            (None, Some(m)) => {
+                let mut list = crate::harmonic::balance::nonlinear_dofs(m);
+                if let Err(at) = list.binary_search(&response) {
+                    list.insert(at, response);
+                }
+                *dofs = Some(list);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Most DOFs of a rotor whose dynamics analyses run on dense matrices (3000: 72 MB a matrix).
+/// Larger rotors take harmonic balance condensed on their elements' DOFs by sparse
+/// eliminations, which never makes a dense matrix, and the linear rotordynamic analyses.
 pub const MAX_DENSE_DOFS: usize = 3000;
 
 /// The composed model of a rotor for its dynamics analyses (`None` when the study has none;
 /// the elements and loads are checked either way), on the reduction `reduce` asks for (also
-/// returned) when there is one.
+/// returned) when there is one. Above [`MAX_DENSE_DOFS`] without a reduction, an analysis
+/// that would need the dense matrices is refused at its `kind` (or `condense`).
 fn compose_rotor(
     src: &Source<'_>,
     rotor: &crate::fe::Rotor,
     attached: &super::composed::Attached,
     reduce: Option<&super::reduce::ReduceSpec>,
-    wanted: bool,
+    analyses: &[AnalysisSpec],
 ) -> Result<(Option<MechanicalModel>, Option<crate::reduce::ReducedRotor>), StudyError> {
+    let wanted = analyses
+        .iter()
+        .any(|a| !matches!(a.kind, AnalysisKind::Rotor(_)));
     let map = super::composed::DofMap::rotor(rotor);
     let n = rotor.ndof();
-    if reduce.is_none() && (wanted || !attached.is_empty()) && n > MAX_DENSE_DOFS {
+    let large = reduce.is_none() && n > MAX_DENSE_DOFS;
+    let (elements, loads) = super::composed::build(src, attached, &map, || rotor.mass().clone())?;
+    if large && elements.iter().any(|e| e.film().is_some()) {
         return Err(src.at(
             &path!["model"],
             format!(
-                "harmonic balance and the time domain take a rotor of at most {MAX_DENSE_DOFS} \
-                 DOFs (dense matrices); this one has {n}: expected fewer elements, a `reduce` \
-                 table (Craig–Bampton), or only the linear rotordynamic analyses"
+                "film bearings put every analysis of a rotor on its static equilibrium, \
+                 solved on dense matrices up to {MAX_DENSE_DOFS} DOFs; this one has {n}: \
+                 expected fewer elements or a `reduce` table (Craig–Bampton)"
             ),
         ));
     }
-    let (elements, loads) = super::composed::build(src, attached, &map, || rotor.mass().clone())?;
     let reduced = reduce
         .map(|spec| super::reduce::reduction(src, spec, rotor, &elements, &loads))
         .transpose()?;
@@ -334,6 +378,31 @@ fn compose_rotor(
         Some(r) => super::reduce::compose(r.clone(), elements, &loads),
         None => MechanicalModel::rotor(rotor.clone(), 0.0, elements, loads),
     });
+    if let (true, Some(model)) = (large, &dynamic) {
+        for (i, a) in analyses.iter().enumerate() {
+            let sparse = matches!(a.kind, AnalysisKind::Frf(_) | AnalysisKind::Continuation(_))
+                && a.condensed_on(model).is_some_and(|c| c.sparse);
+            if sparse || matches!(a.kind, AnalysisKind::Rotor(_)) {
+                continue;
+            }
+            let key = if a.common.condense == Some(false) {
+                "condense"
+            } else {
+                "kind"
+            };
+            return Err(src.at(
+                &path!["analysis", i, key],
+                format!(
+                    "a rotor of {n} DOFs (above {MAX_DENSE_DOFS}, the most on dense matrices) \
+                     takes `frf` and `continuation` condensed on its nonlinear elements' DOFs \
+                     (damped, elements on at most half the DOFs) and the linear rotordynamic \
+                     analyses; `{}` here needs its dense matrices: expected fewer elements or \
+                     a `reduce` table (Craig–Bampton)",
+                    a.kind()
+                ),
+            ));
+        }
+    }
     Ok((dynamic, reduced))
 }
 
@@ -486,6 +555,21 @@ fn validate_analysis(
                 n - 1
             ),
         ));
+    }
+    if let Some(dofs) = a.reported_dofs() {
+        if dofs.is_empty() {
+            return Err(src.at(&at("dofs"), "expected at least one DOF (absent: every DOF)"));
+        }
+        for (j, &d) in dofs.iter().enumerate() {
+            let problem = if d >= n {
+                format!("DOF {d} does not exist; expected 0..{}", n - 1)
+            } else if dofs[..j].contains(&d) {
+                format!("DOF {d} is listed twice")
+            } else {
+                continue;
+            };
+            return Err(src.at(&path!["analysis", i, "dofs", j], problem));
+        }
     }
     for f in model.forcing() {
         // Both factors are bounded by HarmonicOptions::validate, so this cannot overflow.

@@ -5,7 +5,9 @@ use super::output::{OutputDir, OutputError, Staged};
 use super::resolve::Study;
 use super::schema::{AnalysisKind, AnalysisSpec};
 use crate::harmonic::fold_curve::{fold_curve, FoldCurve, FoldEvent};
-use crate::harmonic::response::{continue_response, dof_amplitudes, CurveEvent, ResponseCurve};
+use crate::harmonic::response::{
+    continue_balance, dof_amplitudes, response_balance, speed_balance, CurveEvent, ResponseCurve,
+};
 use crate::system::{Observer, ParamId, SecondOrderSystem, Status};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
@@ -109,9 +111,8 @@ impl Summary {
 /// Streams rows of a response curve to NAME.csv as points are accepted.
 struct CsvStream<'a> {
     out: BufWriter<File>,
-    ndof: usize,
-    /// The coordinates' names when they are not DOF indices (a reduced rotor).
-    names: Option<Vec<String>>,
+    /// The reported coordinates' names (DOF indices, or labels on a reduced rotor).
+    names: Vec<String>,
     error: Option<std::io::Error>,
     progress: &'a mut dyn Observer,
 }
@@ -119,11 +120,8 @@ struct CsvStream<'a> {
 impl CsvStream<'_> {
     fn header(&mut self, parameter: &str) {
         let mut h = format!("{parameter},amplitude");
-        for d in 0..self.ndof {
-            match &self.names {
-                Some(n) => h.push_str(&format!(",amp_{}", n[d])),
-                None => h.push_str(&format!(",amp_{d}")),
-            }
+        for n in &self.names {
+            h.push_str(&format!(",amp_{n}"));
         }
         h.push_str(",stable\n");
         self.write(h.as_bytes());
@@ -153,13 +151,14 @@ fn response_row(parameter: f64, amplitude: f64, amps: &[f64], stable: Option<boo
 
 struct StreamObserver<'a, 'b> {
     csv: &'b mut CsvStream<'a>,
-    response_dof: usize,
+    /// The response DOF's place among the reported ones.
+    response: usize,
 }
 
 impl Observer for StreamObserver<'_, '_> {
     fn point(&mut self, parameter: f64, state: &[f64], stable: Option<bool>) {
-        let amps = dof_amplitudes(state, self.csv.ndof);
-        let row = response_row(parameter, amps[self.response_dof], &amps, stable);
+        let amps = dof_amplitudes(state, self.csv.names.len());
+        let row = response_row(parameter, amps[self.response], &amps, stable);
         self.csv.write(row.as_bytes());
         self.csv.progress.point(parameter, state, stable);
     }
@@ -450,52 +449,53 @@ fn run_response(
     let name = a.name();
     let csv_path = out.path("csv");
     let file = out.create("csv")?;
+    let names = model.coordinate_names();
+    let name_of = |d: usize| names.as_ref().map_or(d.to_string(), |n| n[d].clone());
+    let reported = a.reported_dofs().cloned();
+    let response_dof = a.common.response_dof;
     let mut csv = CsvStream {
         out: BufWriter::new(file),
-        ndof: model.ndof(),
-        names: model.coordinate_names(),
+        names: match &reported {
+            Some(d) => d.iter().map(|&d| name_of(d)).collect(),
+            None => (0..model.ndof()).map(name_of).collect(),
+        },
         error: None,
         progress,
     };
     csv.header(&param.0);
     let mut obs = StreamObserver {
         csv: &mut csv,
-        response_dof: a.common.response_dof,
+        response: reported
+            .as_ref()
+            .map_or(Some(response_dof), |d| {
+                d.iter().position(|&i| i == response_dof)
+            })
+            .expect("resolve adds the response DOF to the reported ones"),
     };
-    let label = model
-        .coordinate_names()
-        .and_then(|n| n.get(a.common.response_dof).cloned());
+    let label = names.as_ref().and_then(|n| n.get(response_dof).cloned());
     let mut model = model.clone();
-    let mut curve = match order {
-        Some(order) => crate::harmonic::response::continue_in_speed(
-            model,
-            &a.harmonic(),
-            &a.common.continuation,
-            from,
-            to,
-            order,
-            a.common.response_dof,
-            &mut obs,
-        ),
+    let hb = match order {
+        Some(order) => speed_balance(model, &a.harmonic(), from, order),
         None => {
             if model.synchronous_omega().is_some() {
                 // A continuation at fixed ω on a model whose unbalance turns with the rotor:
                 // the speed is ω.
                 model.set_speed(omega);
             }
-            continue_response(
-                model,
-                &a.harmonic(),
-                &a.common.continuation,
-                param,
-                from,
-                to,
-                omega,
-                a.common.response_dof,
-                &mut obs,
-            )
+            response_balance(model, &a.harmonic(), param, omega)
         }
     };
+    let mut hb = match reported {
+        Some(d) => hb.reporting(d),
+        None => hb,
+    };
+    let mut curve = continue_balance(
+        &mut hb,
+        (from, to),
+        &a.common.continuation,
+        response_dof,
+        &mut obs,
+    );
     curve.response_label = label;
     finish_curve(name, out, (&csv_path, csv.error.take()), curve, earlier)
 }

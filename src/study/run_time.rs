@@ -264,12 +264,19 @@ fn overlay(name: &str, c: &ResponseCurve, component: usize, section: &Section) -
         if let (Section::Hyperplane(plane), Some(w)) = (section, p.frequency) {
             return hyperplane_value(plane, &p.coefficients, c.ndof, w, component);
         }
-        // Harmonic balance: q(0) = c₀ + Σ cₖ, q̇(0) = Σ k (ω/ν) sₖ, blocks of n DOFs.
-        let n = c.ndof;
-        let (dof, velocity) = if component < n {
+        // Harmonic balance: q(0) = c₀ + Σ cₖ, q̇(0) = Σ k (ω/ν) sₖ, blocks of n DOFs (the
+        // curve's reported DOFs when it holds only some).
+        let (dof, velocity) = if component < c.ndof {
             (component, false)
         } else {
-            (component - n, true)
+            (component - c.ndof, true)
+        };
+        let (n, dof) = match &c.dofs {
+            None => (c.ndof, dof),
+            Some(d) => match d.iter().position(|&i| i == dof) {
+                Some(at) => (d.len(), at),
+                None => return f64::NAN,
+            },
         };
         let omega = if c.parameter == "omega" {
             p.parameter
@@ -661,6 +668,7 @@ fn shooting(
         response_dof: component,
         response_label: None,
         ndof: n,
+        dofs: None,
         harmonics: 0,
         subharmonic: s.subharmonic,
         samples: 0,

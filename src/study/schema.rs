@@ -225,6 +225,9 @@ pub struct FrfSpec {
     pub range: Option<[f64; 2]>,
     /// ω = order · Ω (default 1; an unbalance turns at order 1).
     pub order: Option<usize>,
+    /// The DOFs whose amplitudes and coefficients are written (absent: every DOF up to
+    /// [`super::resolve::MAX_DENSE_DOFS`], above it the elements' DOFs and `response_dof`).
+    pub dofs: Option<Vec<usize>>,
 }
 
 impl FrfSpec {
@@ -245,6 +248,8 @@ pub struct ContinuationSpec {
     pub range: [f64; 2],
     /// The fixed excitation frequency ω [rad/s].
     pub omega: f64,
+    /// The DOFs written, as `frf`'s `dofs`.
+    pub dofs: Option<Vec<usize>>,
 }
 
 /// Keys of `fold_curve`.
@@ -312,6 +317,22 @@ impl AnalysisSpec {
                 | AnalysisKind::FoldCurve(_)
                 | AnalysisKind::Backbone(_)
         )
+    }
+    /// The DOFs an `frf` or `continuation` writes when the study lists them (`dofs`).
+    pub fn reported_dofs(&self) -> Option<&Vec<usize>> {
+        match &self.kind {
+            AnalysisKind::Frf(f) => f.dofs.as_ref(),
+            AnalysisKind::Continuation(c) => c.dofs.as_ref(),
+            _ => None,
+        }
+    }
+    /// Mutable [`Self::reported_dofs`] (`None` on kinds without the key).
+    pub fn reported_dofs_mut(&mut self) -> Option<&mut Option<Vec<usize>>> {
+        match &mut self.kind {
+            AnalysisKind::Frf(f) => Some(&mut f.dofs),
+            AnalysisKind::Continuation(c) => Some(&mut c.dofs),
+            _ => None,
+        }
     }
     /// The retained DOFs when this analysis's harmonic balance is condensed (a fold curve's
     /// extended system is always full).

@@ -610,6 +610,7 @@ pub fn limit_cycles<M: SecondOrderSystem + Clone>(
         response_dof,
         response_label: None,
         ndof: n,
+        dofs: None,
         harmonics: 0,
         subharmonic: 1,
         samples: steps,
