@@ -26,7 +26,7 @@ use faer::sparse::linalg::lu::{
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, MatMut, Par};
-use std::cell::RefCell;
+use std::sync::Mutex;
 
 /// Above this many eliminated DOFs a model with a sparse pattern (an FE rotor) factorises
 /// Z_bb by a sparse LU (symbolic analysis once) instead of a dense one.
@@ -57,7 +57,10 @@ pub(crate) struct SparseZ {
     /// Position in the full pattern of each entry of Z_bb's.
     src: Vec<usize>,
     symbolic: SymbolicLu<usize>,
-    stack: RefCell<MemBuffer>,
+    /// Scratch of the solves (a factorisation makes its own: they may run in parallel).
+    stack: Mutex<MemBuffer>,
+    /// Scratch size of a numeric factorisation.
+    factor_scratch: faer::dyn_stack::StackReq,
 }
 
 impl SparseZ {
@@ -82,15 +85,17 @@ impl SparseZ {
         let nb = drop.len();
         let sym = SymbolicSparseColMatRef::new_checked(nb, nb, &col_ptr, None, &row_idx);
         let symbolic = factorize_symbolic_lu(sym, LuSymbolicParams::default()).ok()?;
-        let req = symbolic
-            .factorize_numeric_lu_scratch::<C64>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<C64>(nb.max(1), Par::Seq));
+        let factor_scratch =
+            symbolic.factorize_numeric_lu_scratch::<C64>(Par::Seq, Default::default());
+        // Solves take the retained DOFs' columns at most (X = Z_bb⁻¹ Z_ba).
+        let req = symbolic.solve_in_place_scratch::<C64>((n - nb).max(1), Par::Seq);
         Some(SparseZ {
             col_ptr,
             row_idx,
             src,
             symbolic,
-            stack: RefCell::new(MemBuffer::new(req)),
+            stack: Mutex::new(MemBuffer::new(req)),
+            factor_scratch,
         })
     }
 
@@ -113,7 +118,7 @@ impl SparseZ {
                 &mut numeric,
                 SparseColMatRef::new(sym, &vals),
                 Par::Seq,
-                MemStack::new(&mut self.stack.borrow_mut()),
+                MemStack::new(&mut MemBuffer::new(self.factor_scratch)),
                 Default::default(),
             )
             .ok()?;
@@ -126,7 +131,7 @@ impl SparseZ {
             Conj::No,
             rhs,
             Par::Seq,
-            MemStack::new(&mut self.stack.borrow_mut()),
+            MemStack::new(&mut self.stack.lock().expect("a solve never panics")),
         );
     }
 }
@@ -184,6 +189,20 @@ impl Split {
 
 /// Eliminations kept.
 const CACHE: usize = 4;
+
+/// Eliminated DOFs from which the harmonics of an elimination are factorised in parallel.
+const PARALLEL_ABOVE: usize = 2000;
+
+/// One harmonic's part of a [`Level`].
+struct Harmonic {
+    lu: Factor,
+    inv: Option<Mat<C64>>,
+    zab: Mat<C64>,
+    x: Mat<C64>,
+    s: Mat<C64>,
+    r: Vec<C64>,
+    g: Vec<C64>,
+}
 
 /// The linear part's M, C, K as the condensation reads them: dense, or their values on the
 /// system's structural sparse pattern (an FE rotor: no dense copy is ever made).
@@ -379,7 +398,9 @@ impl Condensation {
             r: Vec::with_capacity(h + 1),
             g: Vec::with_capacity(h + 1),
         };
-        for kh in 0..=h {
+        // One harmonic's factor and products; on a large sparse model the harmonics are
+        // factorised in parallel (each is independent; a small one would only pay the pool).
+        let one = |kh: usize| -> Option<Harmonic> {
             let s = C64::new(sigma, kh as f64 * w);
             let s2 = s * s;
             let (mut zab, mut x, mut sc) =
@@ -431,15 +452,35 @@ impl Condensation {
             if !ok {
                 return None;
             }
-            lev.r.push((0..nb).map(|i| r[(i, 0)]).collect());
-            lev.g.push(g);
-            if let (true, Factor::Dense(lu)) = (inverse, &lu) {
-                lev.inv.push(lu.inverse());
-            }
-            lev.lu.push(lu);
-            lev.zab.push(zab);
-            lev.x.push(x);
-            lev.s.push(sc);
+            let inv = match (inverse, &lu) {
+                (true, Factor::Dense(lu)) => Some(lu.inverse()),
+                _ => None,
+            };
+            let r = (0..nb).map(|i| r[(i, 0)]).collect();
+            Some(Harmonic {
+                lu,
+                inv,
+                zab,
+                x,
+                s: sc,
+                r,
+                g,
+            })
+        };
+        let parts: Vec<Harmonic> = if nb >= PARALLEL_ABOVE && d.sparse.is_some() {
+            use rayon::prelude::*;
+            (0..=h).into_par_iter().map(one).collect::<Option<_>>()?
+        } else {
+            (0..=h).map(one).collect::<Option<_>>()?
+        };
+        for p in parts {
+            lev.lu.push(p.lu);
+            lev.inv.extend(p.inv);
+            lev.zab.push(p.zab);
+            lev.x.push(p.x);
+            lev.s.push(p.s);
+            lev.r.push(p.r);
+            lev.g.push(p.g);
         }
         if self.levels.len() == CACHE {
             self.levels.remove(0);

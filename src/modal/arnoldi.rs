@@ -346,6 +346,9 @@ impl Operator for ShiftInvert {
     }
 }
 
+/// Basis size (values) from which Gram–Schmidt runs on every core.
+const PARALLEL_BASIS: usize = 1 << 22;
+
 /// An Arnoldi factorisation A V_m = V_m H_m + β v_{m+1} e_mᵀ.
 pub(crate) struct Krylov {
     dim: usize,
@@ -408,6 +411,7 @@ impl Krylov {
             let basis = MatRef::from_column_major_slice(done, dim, j + 1);
             let before = crate::linalg::norm2(w);
             // Classical Gram–Schmidt, with one DGKS correction pass when needed.
+            let parallel = dim * (j + 1) >= PARALLEL_BASIS;
             let mut nw = before;
             for pass in 0..2 {
                 let hj = if pass == 0 {
@@ -415,23 +419,7 @@ impl Krylov {
                 } else {
                     &mut self.corr
                 };
-                let hcol = MatMut::from_column_major_slice_mut(&mut hj[..j + 1], j + 1, 1);
-                matmul(
-                    hcol,
-                    Accum::Replace,
-                    basis.transpose(),
-                    MatRef::from_column_major_slice(w, dim, 1),
-                    1.0,
-                    Par::Seq,
-                );
-                matmul(
-                    MatMut::from_column_major_slice_mut(w, dim, 1),
-                    Accum::Add,
-                    basis,
-                    MatRef::from_column_major_slice(&hj[..j + 1], j + 1, 1),
-                    -1.0,
-                    Par::Seq,
-                );
+                orthogonalise(basis, w, &mut hj[..j + 1], parallel);
                 let after = crate::linalg::norm2(w);
                 if pass == 0 {
                     for i in 0..=j {
@@ -573,4 +561,47 @@ impl Krylov {
             .collect();
         Some(Eigenpairs { pairs, krylov: m })
     }
+}
+
+/// h = Vᵀ w, then w ← w − V h (one classical Gram–Schmidt pass). With `parallel` (a basis of
+/// tens of megabytes: a large condensed balance's Hill states) the rows are split between two
+/// threads: the products are bound by memory bandwidth, which one core does not saturate.
+fn orthogonalise(basis: MatRef<'_, f64>, w: &mut [f64], h: &mut [f64], parallel: bool) {
+    let k = h.len();
+    let project = |v: MatRef<'_, f64>, w: &[f64], h: &mut [f64]| {
+        matmul(
+            MatMut::from_column_major_slice_mut(h, k, 1),
+            Accum::Replace,
+            v.transpose(),
+            MatRef::from_column_major_slice(w, w.len(), 1),
+            1.0,
+            Par::Seq,
+        )
+    };
+    let update = |v: MatRef<'_, f64>, w: &mut [f64], h: &[f64]| {
+        let rows = w.len();
+        matmul(
+            MatMut::from_column_major_slice_mut(w, rows, 1),
+            Accum::Add,
+            v,
+            MatRef::from_column_major_slice(h, k, 1),
+            -1.0,
+            Par::Seq,
+        )
+    };
+    if !parallel {
+        project(basis, w, h);
+        update(basis, w, h);
+        return;
+    }
+    let half = w.len() / 2;
+    let (top, bottom) = (basis.subrows(0, half), basis.subrows(half, w.len() - half));
+    let mut h2 = vec![0.0; k];
+    {
+        let (w1, w2) = w.split_at(half);
+        rayon::join(|| project(top, w1, h), || project(bottom, w2, &mut h2));
+    }
+    h.iter_mut().zip(&h2).for_each(|(a, b)| *a += b);
+    let (w1, w2) = w.split_at_mut(half);
+    rayon::join(|| update(top, w1, h), || update(bottom, w2, h));
 }

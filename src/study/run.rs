@@ -472,7 +472,12 @@ fn run_response(
             })
             .expect("resolve adds the response DOF to the reported ones"),
     };
-    let label = names.as_ref().and_then(|n| n.get(response_dof).cloned());
+    // The plotted DOF by name: a reduced rotor's coordinate, or an FE rotor's node DOF.
+    let label = match (&names, model.structure()) {
+        (Some(n), _) => n.get(response_dof).cloned(),
+        (None, crate::models::Structure::Rotor(r)) => r.dof_labels().get(response_dof).cloned(),
+        _ => None,
+    };
     let mut model = model.clone();
     let hb = match order {
         Some(order) => speed_balance(model, &a.harmonic(), from, order),
