@@ -424,3 +424,74 @@ fn condensed_chain_equals_the_full_one() {
         assert!((x - y).abs() < 1e-9, "{x} vs {y}");
     }
 }
+
+/// `dofs = [...]` on an `frf`: the CSV and JSON hold the listed DOFs in their order, the
+/// response DOF added when missing (here DOF 16 of studies/two_disk_rub.toml, listed
+/// [3, 0] → [3, 0, 16]), each point's amplitudes equal to the every-DOF run's (the same
+/// branch: only what is reconstructed differs; 1e-12 relative). Bad lists are refused at the
+/// entry (exit 2, nothing written): out of range, listed twice, empty.
+#[test]
+fn listed_dofs_are_the_ones_written_and_bad_lists_are_located() {
+    let path = format!("{}/studies/two_disk_rub.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let with = |dofs: &str| {
+        text.replace(
+            "response_dof = 16\n",
+            &format!("response_dof = 16\ndofs = {dofs}\n"),
+        )
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let write = |name: &str, body: &str| {
+        let file = tmp.path().join(name);
+        std::fs::write(&file, body).unwrap();
+        file.to_str().unwrap().to_string()
+    };
+    // The study names no other file, so it runs from the temporary folder as it is.
+    let listed = support::run_only(
+        &write("listed.toml", &with("[3, 0]")),
+        "speed_response",
+        &tmp.path().join("listed"),
+    );
+    let every = support::run_only(
+        &write("every.toml", &text),
+        "speed_response",
+        &tmp.path().join("every"),
+    );
+    assert_eq!(listed["dofs"], serde_json::json!([3, 0, 16]));
+    assert!(every.get("dofs").is_none());
+    let csv = std::fs::read_to_string(tmp.path().join("listed/speed_response.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "speed,amplitude,amp_3,amp_0,amp_16,stable"
+    );
+    let (a, b) = (
+        listed["points"].as_array().unwrap(),
+        every["points"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (p, q) in a.iter().zip(b) {
+        for (k, d) in [3usize, 0, 16].iter().enumerate() {
+            let (x, y) = (
+                p["amplitudes"][k].as_f64().unwrap(),
+                q["amplitudes"][*d].as_f64().unwrap(),
+            );
+            assert!((x - y).abs() <= 1e-12 * y.abs().max(1e-300), "{x} vs {y}");
+        }
+        assert_eq!(p["coefficients"].as_array().unwrap().len(), 3 * 11);
+    }
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("response_dof = 16"))
+        .unwrap()
+        + 2;
+    let cases = vec![
+        (
+            with("[3, 28]"),
+            format!("{line}:12"),
+            "DOF 28 does not exist",
+        ),
+        (with("[3, 3]"), format!("{line}:12"), "listed twice"),
+        (with("[]"), format!("{line}"), "at least one DOF"),
+    ];
+    support::assert_rejected(&cases);
+}

@@ -54,9 +54,21 @@ fn duffing_backbone_is_the_elliptic_closed_form() {
         &mut Silent,
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    println!("{:?}, {} points", bb.status, bb.points.len());
-    assert!(bb.points.len() > 10);
     assert!((bb.linear_frequency - 1.0).abs() < 1e-12);
+    assert_duffing_closed_form(&bb, (k, gamma), 1e-10, 1e-9);
+}
+
+/// Asserts the Duffing backbone `bb` (ẍ + k x + γ x³ = 0, unit mass) ends at ω = 2 with
+/// amplitudes past 2.8, every orbit stable with ε at rounding (`eps`), its energy
+/// ½ k A² + γ A⁴/4 to `energy` relative, its frequency π ω₀ / (2 K(m)) to 1e-8 relative;
+/// returns the worst frequency error.
+fn assert_duffing_closed_form(
+    bb: &whirl::nnm::Backbone,
+    (k, gamma): (f64, f64),
+    energy: f64,
+    eps: f64,
+) -> f64 {
+    assert!(bb.points.len() > 10, "{:?}", bb.status);
     let last = bb.points.last().unwrap();
     assert!(
         (last.frequency - 2.0).abs() < 1e-9,
@@ -72,17 +84,22 @@ fn duffing_backbone_is_the_elliptic_closed_form() {
         worst = worst.max((p.frequency / exact - 1.0).abs());
         let e = 0.5 * k * a * a + 0.25 * gamma * a.powi(4);
         assert!(
-            (p.energy / e - 1.0).abs() < 1e-10,
+            (p.energy / e - 1.0).abs() < energy,
             "energy {} vs {e}",
             p.energy
         );
-        assert!(p.unfolding.abs() < 1e-9, "ε = {}", p.unfolding);
+        assert!(p.unfolding.abs() < eps, "ε = {}", p.unfolding);
         assert!(p.initial_velocity[0].abs() < 1e-9 * a.max(1e-3));
         assert_eq!(p.stable, Some(true));
     }
-    println!("worst {worst:.2e}, A up to {}", last.amplitude);
+    println!(
+        "{} points, worst {worst:.2e}, A up to {}",
+        bb.points.len(),
+        last.amplitude
+    );
     assert!(worst < 1e-8, "{worst:e}");
     assert!(last.amplitude > 2.8);
+    worst
 }
 
 /// The 2-DOF benchmark of Kerschen, Peeters, Golinval & Vakakis (2009, §3): two unit masses,
@@ -199,7 +216,8 @@ fn return_gap(x0: &[f64], w: f64) -> f64 {
 /// stable, and the CSV's initial states periodic orbits of the equations of motion: the
 /// highest-energy orbit of each (E ≈ 10 J, amplitudes to 3.4) integrated by Dormand–Prince
 /// over 2π/ω returns within 1e-6 of its size (measured 2.8e-7 and 6.8e-9; H = 9 truncates the
-/// strongly anharmonic in-phase orbit there). Its JSON replots.
+/// strongly anharmonic in-phase orbit there; the shooting families' orbits are the
+/// integrator's own). Its JSON replots.
 #[test]
 fn two_dof_nnm_study_writes_periodic_orbits() {
     let file = format!("{}/studies/two_dof_nnm.toml", env!("CARGO_MANIFEST_DIR"));
@@ -207,7 +225,12 @@ fn two_dof_nnm_study_writes_periodic_orbits() {
     let out = tmp.path().join("out");
     let (code, err) = support::run(std::path::Path::new(&file), &out);
     assert_eq!(code, Some(0), "{err}");
-    for (name, w_lin) in [("in_phase", 1.0), ("out_of_phase", 3f64.sqrt())] {
+    for (name, w_lin) in [
+        ("in_phase", 1.0),
+        ("out_of_phase", 3f64.sqrt()),
+        ("in_phase_shooting", 1.0),
+        ("out_of_phase_shooting", 3f64.sqrt()),
+    ] {
         let csv = std::fs::read_to_string(out.join(format!("{name}.csv"))).unwrap();
         let mut lines = csv.lines();
         assert_eq!(
@@ -282,6 +305,12 @@ fn bad_backbones_are_located_errors() {
             "without harmonic forcing",
         ),
         ("mode = 1", "mode = 1\nenergies = 2", "energies", "energies"),
+        (
+            "mode = 1",
+            "mode = 1\nmethod = \"collocation\"",
+            "method",
+            "expected `harmonic_balance` or `shooting`",
+        ),
     ]
     .iter()
     .map(|(from, to, at, msg)| {
@@ -291,4 +320,115 @@ fn bad_backbones_are_located_errors() {
     })
     .collect();
     support::assert_rejected(&cases);
+}
+
+/// The Duffing backbone of the closed-form test above by shooting instead of HB
+/// (Dormand–Prince at rtol 1e-11, no harmonic truncation): every orbit's frequency is
+/// π ω₀ / (2 K(m)) at its amplitude to 1e-8 relative (measured ~1e-10: the integrator's
+/// tolerance), its energy ½ k A² + γ A⁴/4, ε at rounding, and the result says `shooting`.
+#[test]
+fn duffing_backbone_by_shooting_is_the_elliptic_closed_form() {
+    let (k, gamma) = (1.0, 0.5);
+    let model = duffing(1.0, 0.0, k, gamma, 0.0);
+    let opts = ContinuationOptions {
+        step_max: 0.1,
+        ..Default::default()
+    };
+    let bb = whirl::nnm::backbone_by_shooting(
+        &model,
+        &whirl::time::ShootingOptions::default(),
+        &opts,
+        1,
+        |j| ParamId(format!("damping[{j}][{j}]")),
+        &BackboneRange {
+            start_energy: 1e-6,
+            frequency: Some((0.5, 2.0)),
+            energy: f64::INFINITY,
+        },
+        &mut Silent,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(bb.method, "shooting");
+    assert_duffing_closed_form(&bb, (k, gamma), 1e-9, 1e-8);
+}
+
+/// HB backbone = shooting backbone on the 2-DOF benchmark (the cross-check of two
+/// methods that share only the model): both families of both modes to 10 J, the shooting
+/// family's frequency at each HB point's energy (cubic Lagrange interpolation in E over the
+/// four nearest shooting points) equal to the HB frequency to 1e-6 relative, and every orbit
+/// stable by both. Measured: 1.0e-9 on the out-of-phase family, 2.5e-7 on the in-phase one,
+/// whose shooting points lie 0.1–0.3 J apart at 1–4 J; the gap does not move from H = 9 to
+/// H = 15, so it is the interpolation's, not the balance's truncation.
+#[test]
+fn two_dof_backbones_by_hb_and_by_shooting_agree() {
+    let model = kerschen();
+    let range = BackboneRange {
+        start_energy: 1e-4,
+        frequency: None,
+        energy: 10.0,
+    };
+    let opts = ContinuationOptions {
+        step_max: 1.0,
+        ..Default::default()
+    };
+    // The shooting family sampled 5× finer, so that interpolating it costs ~1e-10.
+    let dense = ContinuationOptions {
+        step_max: 0.2,
+        ..Default::default()
+    };
+    let hb = HarmonicOptions {
+        harmonics: 9,
+        ..Default::default()
+    };
+    let unfolding = |j| ParamId(format!("damping[{j}][{j}]"));
+    for mode in [1, 2] {
+        let by_hb = backbone(&model, &hb, &opts, mode, unfolding, &range, &mut Silent).unwrap();
+        let by_shooting = whirl::nnm::backbone_by_shooting(
+            &model,
+            &whirl::time::ShootingOptions::default(),
+            &dense,
+            mode,
+            unfolding,
+            &range,
+            &mut Silent,
+        )
+        .unwrap();
+        assert!(by_shooting.status.is_success(), "{:?}", by_shooting.status);
+        let s: Vec<(f64, f64)> = by_shooting
+            .points
+            .iter()
+            .map(|p| (p.energy, p.frequency))
+            .collect();
+        let mut worst = 0.0f64;
+        let mut compared = 0;
+        for p in &by_hb.points {
+            let x = p.energy;
+            let Some(k) = s.windows(2).position(|w| w[0].0 <= x && x <= w[1].0) else {
+                continue;
+            };
+            if k == 0 || k + 2 >= s.len() {
+                continue;
+            }
+            let nodes = &s[k - 1..k + 3];
+            let w: f64 = (0..4)
+                .map(|a| {
+                    let l: f64 = (0..4)
+                        .filter(|&b| b != a)
+                        .map(|b| (x - nodes[b].0) / (nodes[a].0 - nodes[b].0))
+                        .product();
+                    l * nodes[a].1
+                })
+                .sum();
+            worst = worst.max((w / p.frequency - 1.0).abs());
+            compared += 1;
+        }
+        println!(
+            "mode {mode}: {} HB and {} shooting points, {compared} compared, worst {worst:.2e}",
+            by_hb.points.len(),
+            by_shooting.points.len()
+        );
+        assert!(compared > 20);
+        assert!(worst < 1e-6, "mode {mode}: {worst:e}");
+        assert!(by_shooting.points.iter().all(|p| p.stable == Some(true)));
+    }
 }

@@ -58,7 +58,7 @@ pub struct BackbonePoint {
     pub initial_velocity: Vec<f64>,
     /// The unfolding parameter ε (zero to rounding: a check of the solution).
     pub unfolding: f64,
-    /// The harmonic coefficients (the balance's layout).
+    /// The harmonic coefficients (the balance's layout; empty by shooting).
     pub coefficients: Vec<f64>,
 }
 
@@ -70,7 +70,10 @@ pub struct Backbone {
     pub schema_version: u32,
     /// `nnm_backbone`.
     pub kind: String,
-    /// Highest harmonic H of the balance.
+    /// How the orbits were found: `harmonic_balance` or `shooting`.
+    #[serde(default = "harmonic_balance")]
+    pub method: String,
+    /// Highest harmonic H of the balance (0 by shooting).
     pub harmonics: usize,
     /// The linear mode it starts from (1-based) and its natural frequency [rad/s].
     pub mode: usize,
@@ -86,6 +89,13 @@ pub struct Backbone {
 
 /// Layout version of [`Backbone`].
 pub const SCHEMA_VERSION: u32 = 1;
+
+/// [`Backbone::method`] of the harmonic-balance families.
+pub const HARMONIC_BALANCE: &str = "harmonic_balance";
+
+fn harmonic_balance() -> String {
+    HARMONIC_BALANCE.into()
+}
 
 /// HB with x = [u, ε·scale] at the parameter ω: [R(u; ω, ε); s₁,ⱼ] = 0.
 struct Family<S: SecondOrderSystem> {
@@ -191,7 +201,7 @@ const GAUSS8: [(f64, f64); 8] = [
 ];
 
 /// E = ½ vᵀMv + ½ qᵀKq + ∫₀¹ f(sq, 0)·q ds.
-fn energy<S: SecondOrderSystem>(m: &S, q: &[f64], v: &[f64]) -> f64 {
+pub(super) fn energy<S: SecondOrderSystem>(m: &S, q: &[f64], v: &[f64]) -> f64 {
     let n = q.len();
     let quad = |a: &faer::Mat<f64>, x: &[f64]| -> f64 {
         (0..n)
@@ -223,20 +233,30 @@ pub struct BackboneRange {
     pub energy: f64,
 }
 
-/// The backbone of linear mode `mode` (1-based, by increasing frequency) of the undamped,
-/// unforced `model`, continued in ω from the linear frequency (up for a hardening family,
-/// down for a softening one) by harmonic balance with `hb_opts` within `range`, unfolded by
-/// the model's damping parameter `unfolding(j)` for the phase DOF j (e.g. `damping[j][j]`:
-/// any positive semi-definite damping the mode moves).
-pub fn backbone<S: SecondOrderSystem + Clone>(
+/// The linear mode a backbone starts from, and its first orbit's size.
+pub(super) struct Start {
+    /// Natural frequency ω₀ [rad/s].
+    pub w0: f64,
+    /// The phase DOF: the mode's largest entry.
+    pub j: usize,
+    /// The mode shape, 1 at DOF j.
+    pub phi: Vec<f64>,
+    /// The first orbit's amplitude at DOF j (from `range.start_energy`).
+    pub a: f64,
+    /// The unfolding parameter of DOF j.
+    pub unfolding: ParamId,
+    /// ε's scale, a / (M_jj ω₀): its unknown then has the coefficients' size.
+    pub eps_scale: f64,
+}
+
+/// Checks `model` (undamped, unforced, mode `mode` exists and is not rigid, the unfolding
+/// parameter exists) and finds where the backbone starts.
+pub(super) fn start<S: SecondOrderSystem>(
     model: &S,
-    hb_opts: &HarmonicOptions,
-    opts: &ContinuationOptions,
     mode: usize,
     unfolding: impl Fn(usize) -> ParamId,
     range: &BackboneRange,
-    observer: &mut dyn Observer,
-) -> Result<Backbone, BackboneError> {
+) -> Result<Start, BackboneError> {
     let n = model.ndof();
     if model
         .damping()
@@ -271,55 +291,47 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         .expect("a model has DOFs");
     let turn = phi[j].conj() / phi[j].norm();
     let phi: Vec<f64> = phi.iter().map(|z| (*z * turn / phi[j].norm()).re).collect();
-    let hb_opts = HarmonicOptions {
-        condense: Some(false),
-        ..hb_opts.clone()
-    };
     let unfolding = unfolding(j);
     if model.resolve_param(&unfolding).is_none() {
         return Err(BackboneError::NoParameter(unfolding.0.clone()));
     }
-    let hb = HarmonicBalance::new(model.clone(), &hb_opts, unfolding, w0);
-    let nd = hb.dim();
-    let phase = hb
-        .unknown_index(2, j)
-        .expect("the sine of the first harmonic");
-    let amp_index = hb
-        .unknown_index(1, j)
-        .expect("the cosine of the first harmonic");
     let quad_m: f64 = (0..n)
         .map(|r| phi[r] * (0..n).map(|c| model.mass()[(r, c)] * phi[c]).sum::<f64>())
         .sum();
     let a = (2.0 * range.start_energy / (w0 * w0 * quad_m)).sqrt();
-    let mut x = vec![0.0; nd + 1];
-    for (d, p) in phi.iter().enumerate() {
-        if let Some(i) = hb.unknown_index(1, d) {
-            x[i] = a * p;
-        }
-    }
-    // ε scaled to the size of the coefficients: ε ~ (force / velocity) = M ω.
     let eps_scale = a / (model.mass()[(j, j)].abs().max(f64::MIN_POSITIVE) * w0);
-    let mut fam = Family {
-        hb,
-        phase,
+    Ok(Start {
+        w0,
+        j,
+        phi,
+        a,
+        unfolding,
         eps_scale,
-        scratch: vec![0.0; nd],
-    };
-    // The first orbit: c₁,ⱼ = a held, ω free.
-    let (x1, w1) =
-        crate::continuation::newton::solve_holding(&mut fam, x, w0, (amp_index, a), 1e-12, None)
-            .ok_or(BackboneError::NoStart(a))?;
+    })
+}
+
+/// Continues the family `fam` in ω from its first orbit (`x1`, `w1`) within `range` (up for
+/// a hardening family, down for a softening one), stopping past the energy bound; `state`
+/// gives an orbit's (q(0), q̇(0)) from its unknowns and ω. The branch and each point's energy.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
+    model: &S,
+    fam: &mut R,
+    (x1, w1): (Vec<f64>, f64),
+    begin: &Start,
+    range: &BackboneRange,
+    opts: &ContinuationOptions,
+    observer: &mut dyn Observer,
+    state: impl Fn(&[f64], f64) -> (Vec<f64>, Vec<f64>),
+) -> (crate::continuation::Branch, Vec<f64>) {
     let mut opts = opts.clone();
     if opts.state_scale == 0.0 {
-        opts.state_scale = a;
+        opts.state_scale = begin.a;
     }
-    let h = fam.hb.harmonics();
-    let layout: Vec<Vec<Option<usize>>> = (0..n)
-        .map(|d| (0..=2 * h).map(|b| fam.hb.unknown_index(b, d)).collect())
-        .collect();
+    let w0 = begin.w0;
     let (lo, hi) = range.frequency.unwrap_or((0.1 * w0, 10.0 * w0));
     let end = if w1 >= w0 { hi } else { lo };
-    let mut palc = Palc::new(&mut fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
+    let mut palc = Palc::new(fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
     let mut outcome = palc.init(x1);
     let mut energies = Vec::new();
     loop {
@@ -327,7 +339,7 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         let fresh: Vec<f64> = palc.branch.points[energies.len()..]
             .iter()
             .map(|p| {
-                let (q, v) = initial_state(&layout, &p.state, p.parameter);
+                let (q, v) = state(&p.state, p.parameter);
                 energy(model, &q, &v)
             })
             .collect();
@@ -341,7 +353,60 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         }
         outcome = palc.step();
     }
-    let branch = palc.branch;
+    (palc.branch, energies)
+}
+
+/// The backbone of linear mode `mode` (1-based, by increasing frequency) of the undamped,
+/// unforced `model`, continued in ω from the linear frequency (up for a hardening family,
+/// down for a softening one) by harmonic balance with `hb_opts` within `range`, unfolded by
+/// the model's damping parameter `unfolding(j)` for the phase DOF j (e.g. `damping[j][j]`:
+/// any positive semi-definite damping the mode moves).
+pub fn backbone<S: SecondOrderSystem + Clone>(
+    model: &S,
+    hb_opts: &HarmonicOptions,
+    opts: &ContinuationOptions,
+    mode: usize,
+    unfolding: impl Fn(usize) -> ParamId,
+    range: &BackboneRange,
+    observer: &mut dyn Observer,
+) -> Result<Backbone, BackboneError> {
+    let n = model.ndof();
+    let begin = start(model, mode, unfolding, range)?;
+    let (w0, j, a, eps_scale) = (begin.w0, begin.j, begin.a, begin.eps_scale);
+    let hb_opts = HarmonicOptions {
+        condense: Some(false),
+        ..hb_opts.clone()
+    };
+    let hb = HarmonicBalance::new(model.clone(), &hb_opts, begin.unfolding.clone(), w0);
+    let nd = hb.dim();
+    let phase = hb
+        .unknown_index(2, j)
+        .expect("the sine of the first harmonic");
+    let amp_index = hb
+        .unknown_index(1, j)
+        .expect("the cosine of the first harmonic");
+    let mut x = vec![0.0; nd + 1];
+    for (d, p) in begin.phi.iter().enumerate() {
+        if let Some(i) = hb.unknown_index(1, d) {
+            x[i] = a * p;
+        }
+    }
+    let mut fam = Family {
+        hb,
+        phase,
+        eps_scale,
+        scratch: vec![0.0; nd],
+    };
+    // The first orbit: c₁,ⱼ = a held, ω free.
+    let first =
+        crate::continuation::newton::solve_holding(&mut fam, x, w0, (amp_index, a), 1e-12, None)
+            .ok_or(BackboneError::NoStart(a))?;
+    let h = fam.hb.harmonics();
+    let layout: Vec<Vec<Option<usize>>> = (0..n)
+        .map(|d| (0..=2 * h).map(|b| fam.hb.unknown_index(b, d)).collect())
+        .collect();
+    let state = |u: &[f64], w: f64| initial_state(&layout, u, w);
+    let (branch, energies) = follow(model, &mut fam, first, &begin, range, opts, observer, state);
     let points = branch
         .points
         .iter()
@@ -364,6 +429,7 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     Ok(Backbone {
         schema_version: SCHEMA_VERSION,
         kind: "nnm_backbone".into(),
+        method: HARMONIC_BALANCE.into(),
         harmonics: h,
         mode,
         linear_frequency: w0,

@@ -725,6 +725,14 @@ fn backbone(
              harmonic forcing",
         ));
     }
+    if let Some(m) = &b.method {
+        if m != crate::nnm::backbone::HARMONIC_BALANCE && m != crate::nnm::shooting::SHOOTING {
+            return Err(src.at(
+                &at("method"),
+                format!("expected `harmonic_balance` or `shooting`, found `{m}`"),
+            ));
+        }
+    }
     if b.mode == 0 || b.mode > n {
         return Err(src.at(
             &at("mode"),

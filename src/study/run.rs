@@ -346,26 +346,37 @@ fn run_backbone(
     out: &mut Staged,
     progress: &mut dyn Observer,
 ) -> Result<(Status, Vec<SummaryEvent>), OutputError> {
-    use crate::nnm::{backbone, Backbone, BackboneRange};
+    use crate::nnm::{backbone, backbone_by_shooting, Backbone, BackboneRange};
     let n = model.ndof();
     let range = BackboneRange {
         start_energy: b.energy[0],
         frequency: b.frequency.map(|f| (f[0], f[1])),
         energy: b.energy[1],
     };
-    let result = backbone(
-        model,
-        &a.harmonic(),
-        &a.common.continuation,
-        b.mode,
-        |j| ParamId(format!("damping[{j}][{j}]")),
-        &range,
-        progress,
-    );
+    let unfolding = |j| ParamId(format!("damping[{j}][{j}]"));
+    let opts = &a.common.continuation;
+    let result = if b.by_shooting() {
+        let shooting = crate::time::ShootingOptions::default();
+        backbone_by_shooting(model, &shooting, opts, b.mode, unfolding, &range, progress)
+    } else {
+        backbone(
+            model,
+            &a.harmonic(),
+            opts,
+            b.mode,
+            unfolding,
+            &range,
+            progress,
+        )
+    };
     // The model and keys are checked by resolve: what is left is a first orbit not found.
     let bb = result.unwrap_or_else(|_| Backbone {
         schema_version: crate::nnm::backbone::SCHEMA_VERSION,
         kind: "nnm_backbone".into(),
+        method: b
+            .method
+            .clone()
+            .unwrap_or_else(|| crate::nnm::backbone::HARMONIC_BALANCE.into()),
         harmonics: a.common.harmonics,
         mode: b.mode,
         linear_frequency: crate::modal::modal::dense_eigenpairs(

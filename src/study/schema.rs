@@ -282,6 +282,15 @@ pub struct BackboneSpec {
     /// [lo, hi] frequency bounds [rad/s] (default: a tenth to ten times the linear one).
     #[serde(default, deserialize_with = "super::fixed::exact_opt")]
     pub frequency: Option<[f64; 2]>,
+    /// `harmonic_balance` (default) or `shooting`.
+    pub method: Option<String>,
+}
+
+impl BackboneSpec {
+    /// Whether the family is continued by shooting.
+    pub fn by_shooting(&self) -> bool {
+        self.method.as_deref() == Some(crate::nnm::shooting::SHOOTING)
+    }
 }
 
 fn first_mode() -> usize {
