@@ -311,6 +311,24 @@ fn bad_backbones_are_located_errors() {
             "method",
             "expected `harmonic_balance` or `shooting`",
         ),
+        (
+            "mode = 1",
+            "mode = 1\nintegrator = { rtol = 1e-8 }",
+            "integrator",
+            "expected `method = \"shooting\"` with it",
+        ),
+        (
+            "mode = 1",
+            "mode = 1\nmethod = \"shooting\"\nintegrator = { rtol = -1.0 }",
+            "integrator",
+            "rtol: expected a number in (0, 1)",
+        ),
+        (
+            "mode = 1",
+            "mode = 1\nmethod = \"shooting\"\nintegrator = { kind = \"newmark\", step = 1e-3 }",
+            "integrator",
+            "expected `kind = \"dormand_prince\"`",
+        ),
     ]
     .iter()
     .map(|(from, to, at, msg)| {
@@ -431,4 +449,26 @@ fn two_dof_backbones_by_hb_and_by_shooting_agree() {
         assert!(worst < 1e-6, "mode {mode}: {worst:e}");
         assert!(by_shooting.points.iter().all(|p| p.stable == Some(true)));
     }
+}
+
+/// A shooting backbone's `integrator` keys reach its Dormand–Prince (the rest stay the
+/// defaults, rtol 1e-11 and atol 1e-13).
+#[test]
+fn shooting_backbone_takes_the_integrator_keys() {
+    let file = format!("{}/studies/two_dof_nnm.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(file).unwrap().replace(
+        "integrator = { rtol = 1e-11, atol = 1e-13 }",
+        "integrator = { rtol = 1e-7 }",
+    );
+    let study = whirl::study::resolve("nnm.toml", &text).unwrap();
+    let a = study
+        .analyses
+        .iter()
+        .find(|a| a.name() == "in_phase_shooting")
+        .unwrap();
+    let whirl::study::schema::AnalysisKind::Backbone(b) = &a.kind else {
+        panic!("a backbone")
+    };
+    let o = b.shooting().unwrap();
+    assert_eq!((o.integrator.rtol, o.integrator.atol), (1e-7, 1e-13));
 }

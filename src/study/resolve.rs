@@ -733,6 +733,15 @@ fn backbone(
             ));
         }
     }
+    if b.integrator.is_some() && !b.by_shooting() {
+        return Err(src.at(
+            &at("integrator"),
+            "`integrator` sets the shooting's Dormand–Prince; expected `method = \"shooting\"` \
+             with it",
+        ));
+    }
+    b.shooting()
+        .map_err(|(k, m)| src.at(&path!["analysis", i, "integrator", k], m))?;
     if b.mode == 0 || b.mode > n {
         return Err(src.at(
             &at("mode"),

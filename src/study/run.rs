@@ -356,7 +356,7 @@ fn run_backbone(
     let unfolding = |j| ParamId(format!("damping[{j}][{j}]"));
     let opts = &a.common.continuation;
     let result = if b.by_shooting() {
-        let shooting = crate::time::ShootingOptions::default();
+        let shooting = b.shooting().expect("checked by resolve");
         backbone_by_shooting(model, &shooting, opts, b.mode, unfolding, &range, progress)
     } else {
         backbone(

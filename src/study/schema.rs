@@ -284,12 +284,26 @@ pub struct BackboneSpec {
     pub frequency: Option<[f64; 2]>,
     /// `harmonic_balance` (default) or `shooting`.
     pub method: Option<String>,
+    /// Dormand–Prince's options of a shooting backbone (default rtol 1e-11, atol 1e-13).
+    pub integrator: Option<super::time_kinds::IntegratorSpec>,
 }
 
 impl BackboneSpec {
     /// Whether the family is continued by shooting.
     pub fn by_shooting(&self) -> bool {
         self.method.as_deref() == Some(crate::nnm::shooting::SHOOTING)
+    }
+    /// The shooting options: the defaults with the study's `integrator` keys;
+    /// `Err((key, message))` for a key Dormand–Prince does not take or a bad value.
+    pub fn shooting(&self) -> Result<crate::time::ShootingOptions, (&'static str, String)> {
+        let base = crate::time::ShootingOptions::default();
+        Ok(match &self.integrator {
+            None => base,
+            Some(spec) => crate::time::ShootingOptions {
+                integrator: spec.dormand_prince(&base.integrator)?,
+                ..base
+            },
+        })
     }
 }
 
