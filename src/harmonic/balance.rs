@@ -526,34 +526,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
 
     /// Adds Λ(w) x to `out`.
     pub(super) fn add_linear(&self, x: &[f64], w: f64, out: &mut [f64]) {
-        let (m, c, k) = (
-            self.system.mass(),
-            self.system.damping(),
-            self.system.stiffness(),
-        );
-        let n = self.n;
-        for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += k[(i, j)] * x[j];
-            }
-            out[i] += s;
-        }
-        for h in 1..=self.h {
-            let kw = h as f64 * w;
-            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
-            for i in 0..n {
-                let (mut sc, mut ss) = (0.0, 0.0);
-                for j in 0..n {
-                    let d = k[(i, j)] - kw * kw * m[(i, j)];
-                    let g = kw * c[(i, j)];
-                    sc += d * x[rc + j] + g * x[rs + j];
-                    ss += d * x[rs + j] - g * x[rc + j];
-                }
-                out[rc + i] += sc;
-                out[rs + i] += ss;
-            }
-        }
+        super::linear::Linear::of(&self.system).add_balance(x, w, self.h, None, out);
     }
 
     /// Samples q and q̇ of the nonlinear DOFs over one base period (inverse FFT).
@@ -704,25 +677,9 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
     /// Adds ∂(Λ(ω/ν) x)/∂ω of a full state `x` (n DOFs per block) to `out`, at ω =
     /// [`Self::omega`].
     pub(super) fn add_dlinear_domega(&self, x: &[f64], out: &mut [f64]) {
-        let w = self.omega / self.nu as f64;
-        let dw = 1.0 / self.nu as f64;
-        let (m, c) = (self.system.mass(), self.system.damping());
-        let n = self.n;
-        for h in 1..=self.h {
-            let k = h as f64;
-            let (rc, rs) = ((2 * h - 1) * n, 2 * h * n);
-            for i in 0..n {
-                let (mut sc, mut ss) = (0.0, 0.0);
-                for j in 0..n {
-                    let dd = -2.0 * k * k * w * m[(i, j)];
-                    let dg = k * c[(i, j)];
-                    sc += dd * x[rc + j] + dg * x[rs + j];
-                    ss += dd * x[rs + j] - dg * x[rc + j];
-                }
-                out[rc + i] += sc * dw;
-                out[rs + i] += ss * dw;
-            }
-        }
+        let nu = self.nu as f64;
+        let linear = super::linear::Linear::of(&self.system);
+        linear.add_balance(x, self.omega / nu, self.h, Some(1.0 / nu), out);
     }
 
     /// Adds ∂f̂/∂ω of the unknowns `x` (velocity-dependent elements, by central differences)

@@ -17,6 +17,7 @@
 //! ∂R_a/∂p = d_a − Z_ab Z_bb⁻¹ d_b (d = ∂F/∂p of the full balance at the reconstructed state).
 
 use super::balance::HarmonicBalance;
+use super::linear::Linear;
 use crate::linalg::C64;
 use crate::system::SecondOrderSystem;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -202,118 +203,6 @@ struct Harmonic {
     s: Mat<C64>,
     r: Vec<C64>,
     g: Vec<C64>,
-}
-
-/// The linear part's M, C, K as the condensation reads them: dense, or their values on the
-/// system's structural sparse pattern (an FE rotor: no dense copy is ever made).
-pub(crate) enum Linear<'a> {
-    Dense([&'a Mat<f64>; 3]),
-    Sparse {
-        start: &'a [usize],
-        rows: &'a [usize],
-        values: [Vec<f64>; 3],
-    },
-}
-
-impl<'a> Linear<'a> {
-    /// The matrices of `system` at its current parameters, on its sparse pattern if it has one.
-    pub fn of<S: SecondOrderSystem + ?Sized>(system: &'a S) -> Self {
-        match system.sparse_pattern() {
-            Some((start, rows)) => {
-                let nnz = rows.len();
-                let mut values = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
-                let [m, c, k] = &mut values;
-                system.sparse_values_into([m, c, k]);
-                Linear::Sparse {
-                    start,
-                    rows,
-                    values,
-                }
-            }
-            None => Linear::Dense([system.mass(), system.damping(), system.stiffness()]),
-        }
-    }
-
-    /// Calls `f(i, j, m, c, k)` for every stored entry (every entry of a dense matrix).
-    pub fn for_each(&self, mut f: impl FnMut(usize, usize, f64, f64, f64)) {
-        match self {
-            Linear::Dense([m, c, k]) => {
-                for j in 0..m.ncols() {
-                    for i in 0..m.nrows() {
-                        f(i, j, m[(i, j)], c[(i, j)], k[(i, j)]);
-                    }
-                }
-            }
-            Linear::Sparse {
-                start,
-                rows,
-                values: [m, c, k],
-            } => {
-                for j in 0..start.len() - 1 {
-                    for q in start[j]..start[j + 1] {
-                        f(rows[q], j, m[q], c[q], k[q]);
-                    }
-                }
-            }
-        }
-    }
-
-    /// Whether C has a non-zero entry.
-    pub fn damped(&self) -> bool {
-        let mut any = false;
-        self.for_each(|_, _, _, c, _| any |= c != 0.0);
-        any
-    }
-
-    /// M and C on their non-zeros.
-    pub fn mass_damping_columns(&self) -> [crate::linalg::Columns; 2] {
-        let mut out = [crate::linalg::Columns::default(), Default::default()];
-        match self {
-            Linear::Dense([m, c, _]) => {
-                out[0].fill_from(m.as_ref());
-                out[1].fill_from(c.as_ref());
-            }
-            Linear::Sparse {
-                start,
-                rows,
-                values,
-            } => {
-                for (col, v) in out.iter_mut().zip(values) {
-                    col.set_pattern(start, rows);
-                    col.values_mut().copy_from_slice(v);
-                }
-            }
-        }
-        out
-    }
-
-    /// Adds Λ(w) x of a full state (n DOFs per block, H harmonics) to `out`, or with
-    /// `derivative` ∂Λ/∂w x: block k has cos rows (K − k²w²M) c + kwC s and sin rows
-    /// (K − k²w²M) s − kwC c.
-    pub fn add_balance(&self, x: &[f64], w: f64, h: usize, derivative: bool, out: &mut [f64]) {
-        let n = x.len() / (2 * h + 1);
-        for kh in 0..=h {
-            let k = kh as f64;
-            let (dm, dc, dk) = if derivative {
-                (-2.0 * k * k * w, k, 0.0)
-            } else {
-                (-k * k * w * w, k * w, 1.0)
-            };
-            if kh == 0 {
-                if dk != 0.0 {
-                    self.for_each(|i, j, _, _, kv| out[i] += kv * x[j]);
-                }
-                continue;
-            }
-            let (rc, rs) = ((2 * kh - 1) * n, 2 * kh * n);
-            self.for_each(|i, j, mv, cv, kv| {
-                let d = dk * kv + dm * mv;
-                let g = dc * cv;
-                out[rc + i] += d * x[rc + j] + g * x[rs + j];
-                out[rs + i] += d * x[rs + j] - g * x[rc + j];
-            });
-        }
-    }
 }
 
 /// Complex coefficient of harmonic k of DOF `i` in a real block layout with `stride` DOFs
@@ -620,9 +509,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
         let mut dnl = vec![0.0; self.stride * (2 * self.h + 1)];
         if self.in_omega() {
             self.omega = p;
-            let nu = self.nu as f64;
-            Linear::of(&self.system).add_balance(&full, p / nu, self.h, true, &mut d);
-            d.iter_mut().for_each(|v| *v /= nu);
+            self.add_dlinear_domega(&full, &mut d);
             self.add_dnonlinear_domega(x, &mut dnl);
         } else {
             let hstep = crate::system::fd_step(p);
@@ -632,7 +519,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
                 self.apply_param(q);
                 let w = self.base_frequency(q);
                 r.iter_mut().chain(rn.iter_mut()).for_each(|v| *v = 0.0);
-                Linear::of(&self.system).add_balance(&full, w, self.h, false, &mut r);
+                self.add_linear(&full, w, &mut r);
                 self.add_forcing(&mut r, 1.0);
                 self.synthesize(x, w);
                 self.sample_forces(false);

@@ -82,7 +82,7 @@ impl HarmonicOptions {
     pub fn condensed_on<S: SecondOrderSystem + ?Sized>(&self, system: &S) -> Option<Condensed> {
         let n = system.ndof();
         let dofs = super::balance::nonlinear_dofs(system);
-        let damped = super::condensed::Linear::of(system).damped();
+        let damped = super::linear::Linear::of(system).damped();
         let m = dofs.len();
         self.condenses(n, m, damped).then(|| Condensed {
             retained: m,

@@ -19,7 +19,8 @@
 //! *Numerical Methods for Large Eigenvalue Problems*, §6.2 and §7.1).
 
 use super::balance::HarmonicBalance;
-use super::condensed::{add_complex_at, complex_at, Condensation, Level, Linear, Split};
+use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
+use super::linear::Linear;
 use crate::linalg::{Columns, Lu, C64};
 use crate::modal::arnoldi::{Krylov, Operator, RitzTest};
 use crate::system::SecondOrderSystem;

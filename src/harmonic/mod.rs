@@ -6,6 +6,7 @@ pub mod condensed;
 pub mod cost;
 pub mod hill;
 pub mod hill_krylov;
+mod linear;
 pub mod measure;
 
 pub use balance::{HarmonicBalance, HarmonicOptions};
