@@ -167,6 +167,12 @@ pub trait LocalNonlinearity: Send + Sync {
     fn film(&self) -> Option<Film> {
         None
     }
+    /// The coefficients c₁, c₂, … [N/mᵏ] when the force is the polynomial s(δ) = Σ cₖ δᵏ of
+    /// displacement alone, along δ = q₀ on one DOF or δ = q₀ − q₁ between two (`None` for
+    /// every other element): what the asymptotic invariant manifolds expand.
+    fn polynomial(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// A fluid film's geometry, as equilibrium analyses report it (eccentricity ratio,

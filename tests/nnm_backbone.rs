@@ -6,18 +6,6 @@ use whirl::models::duffing;
 use whirl::nnm::{backbone, BackboneRange};
 use whirl::system::{ParamId, Silent};
 
-/// The complete elliptic integral of the first kind K(m) = π / (2 AGM(1, √(1 − m)))
-/// (Abramowitz & Stegun 17.6), to rounding.
-fn elliptic_k(m: f64) -> f64 {
-    let (mut a, mut b) = (1.0f64, (1.0 - m).sqrt());
-    for _ in 0..40 {
-        let (an, bn) = (0.5 * (a + b), (a * b).sqrt());
-        a = an;
-        b = bn;
-    }
-    std::f64::consts::PI / (2.0 * a)
-}
-
 /// The undamped Duffing oscillator ẍ + k x + γ x³ = 0 (unit mass): x = A cn(ω₀ t, m) with
 /// ω₀² = k + γA², m = γA²/(2ω₀²), so the frequency of the orbit of amplitude A is exactly
 /// ω(A) = π ω₀ / (2 K(m)) (Nayfeh & Mook, *Nonlinear Oscillations*, 1979, §4.1; Kovacic &
@@ -80,7 +68,7 @@ fn assert_duffing_closed_form(
         let a = p.amplitude.abs();
         let w0 = (k + gamma * a * a).sqrt();
         let m = gamma * a * a / (2.0 * w0 * w0);
-        let exact = std::f64::consts::PI * w0 / (2.0 * elliptic_k(m));
+        let exact = std::f64::consts::PI * w0 / (2.0 * support::elliptic_k(m));
         worst = worst.max((p.frequency / exact - 1.0).abs());
         let e = 0.5 * k * a * a + 0.25 * gamma * a.powi(4);
         assert!(

@@ -106,6 +106,9 @@ impl LocalNonlinearity for PolynomialSpring {
     fn add_jacobian(&self, _ctx: &Context, q: &[f64], _v: &[f64], kq: &mut [f64], _cq: &mut [f64]) {
         scatter_jac(self.value_and_slope(relative(q)).1, kq);
     }
+    fn polynomial(&self) -> Option<&[f64]> {
+        Some(&self.coefficients)
+    }
     fn param_names(&self) -> Vec<String> {
         if self.cubic_only {
             vec!["coefficient".into()]

@@ -1,7 +1,10 @@
 //! Nonlinear normal modes: backbones (families of free periodic orbits of a conservative
-//! model) continued from its linear modes, by harmonic balance or by shooting.
+//! model) continued from its linear modes, by harmonic balance or by shooting; invariant
+//! manifolds of a mode pair and their one-DOF reduced dynamics.
 
 pub mod backbone;
+pub mod manifold;
+pub mod reduced_model;
 pub mod shooting;
 
 pub use backbone::{backbone, Backbone, BackboneError, BackbonePoint, BackboneRange};

@@ -2,6 +2,7 @@
 
 mod backbone;
 mod bearing;
+mod manifold;
 mod response;
 mod rotor;
 mod style;
@@ -10,6 +11,7 @@ mod waterfall;
 
 pub use backbone::backbone;
 pub use bearing::{bearing_equilibrium, limit_cycles};
+pub use manifold::invariant_manifold;
 pub use response::{fold_curve, response_curve, response_curve_marked, Marks};
 pub use rotor::{campbell, modal, stability, stability_map, unbalance};
 pub use time::{bifurcation_diagram, lyapunov, spectrum, trajectory};

@@ -36,7 +36,7 @@ const DESC_SIZE: u32 = 20;
 const TICK_SIZE: u32 = 18;
 const LEGEND_SIZE: u32 = 18;
 /// Width of the sample column of the legend [px].
-const LEGEND_SAMPLE: i32 = 40;
+pub(crate) const LEGEND_SAMPLE: i32 = 40;
 /// Values beyond this magnitude are treated as non-finite (keeps the axis arithmetic finite).
 const HUGE: f64 = 1e300;
 

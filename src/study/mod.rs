@@ -7,6 +7,7 @@ pub mod error;
 pub mod fixed;
 mod kinds;
 pub mod loads;
+pub mod manifold;
 pub mod output;
 pub mod reduce;
 mod replot;
@@ -80,6 +81,11 @@ pub fn catalogue() -> Vec<(&'static str, &'static str, &'static str)> {
             "analysis",
             "nnm_backbone",
             "NNM backbone: free orbits of an undamped model continued from a linear mode",
+        ),
+        (
+            "analysis",
+            "invariant_manifold",
+            "a mode's invariant manifold to an order: one-DOF reduced model, backbone, damping, forced response",
         ),
         (
             "analysis",

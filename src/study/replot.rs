@@ -25,6 +25,10 @@ const KINDS: &[(&str, u32)] = &[
     ("fold_curve", crate::harmonic::response::SCHEMA_VERSION),
     ("nnm_backbone", crate::nnm::backbone::SCHEMA_VERSION),
     (
+        "invariant_manifold",
+        crate::nnm::reduced_model::SCHEMA_VERSION,
+    ),
+    (
         "bifurcation_diagram",
         crate::explore::bifurcation::SCHEMA_VERSION,
     ),
@@ -132,6 +136,8 @@ pub fn replot(json: &Path) -> Result<Vec<PathBuf>, String> {
             }
             "nnm_backbone" => parse::<crate::nnm::Backbone>(value)
                 .map(|b| out.render(|p| crate::plot::backbone(&b, p))),
+            "invariant_manifold" => parse::<crate::nnm::reduced_model::InvariantManifold>(value)
+                .map(|r| out.render(|p| crate::plot::invariant_manifold(&r, p))),
             "bifurcation_diagram" => parse::<Diagram>(value)
                 .map(|d| out.render(|p| crate::plot::bifurcation_diagram(&d, p))),
             "period_doubling_cascade" => parse::<super::run_time::CascadeResult>(value)
@@ -518,6 +524,22 @@ impl Consistent for crate::modal::EquilibriumResult {
 
 impl Consistent for crate::modal::StabilityMapResult {
     fn consistent(&self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+impl Consistent for crate::nnm::reduced_model::InvariantManifold {
+    /// Every backbone point has one amplitude per DOF of the first.
+    fn consistent(&self) -> Result<(), String> {
+        let n = self.points.first().map_or(0, |p| p.amplitudes.len());
+        for (k, p) in self.points.iter().enumerate() {
+            same(
+                &format!("points[{k}].amplitudes"),
+                p.amplitudes.len(),
+                n,
+                "one per DOF, as at the first point",
+            )?;
+        }
         Ok(())
     }
 }

@@ -102,19 +102,21 @@ pub fn resolve_in(
                     a.kind()
                 ),
             ));
-        } else if a.is_harmonic() {
+        } else if a.on_matrix() {
             let Some(m) = model.matrix() else {
                 return Err(src.at(
                     &path!["analysis", i, "kind"],
                     format!(
-                        "`{}` runs harmonic balance on matrix models; a `{}` model takes the \
-                         time-domain analyses",
+                        "`{}` works on matrix models; a `{}` model takes the time-domain \
+                         analyses",
                         a.kind(),
                         model.kind()
                     ),
                 ));
             };
-            if matches!(model, Model::Rotor(_)) && m.loads().list.is_empty() {
+            if let AnalysisKind::Manifold(s) = &a.kind {
+                super::manifold::validate(&src, i, s, m, &spec.analysis[..i])?;
+            } else if matches!(model, Model::Rotor(_)) && m.loads().list.is_empty() {
                 return Err(src.at(
                     &path!["analysis", i, "kind"],
                     format!(
@@ -124,8 +126,9 @@ pub fn resolve_in(
                         a.kind()
                     ),
                 ));
+            } else {
+                validate_analysis(&src, i, a, m, m.ndof())?;
             }
-            validate_analysis(&src, i, a, m, m.ndof())?;
         } else {
             super::resolve_time::validate(&src, i, a, &model, &spec.analysis[..i])?;
         }
@@ -263,6 +266,11 @@ fn resolve_response_dofs(
         match &mut a.kind {
             AnalysisKind::Rotor(RotorAnalysis::LimitCycles(l)) => dofs.extend(
                 l.response_dof
+                    .as_mut()
+                    .map(|d| (path!["analysis", i, "response_dof"].to_vec(), d)),
+            ),
+            AnalysisKind::Manifold(s) => dofs.extend(
+                s.response_dof
                     .as_mut()
                     .map(|d| (path!["analysis", i, "response_dof"].to_vec(), d)),
             ),

@@ -282,7 +282,7 @@ fn run_one(
     if let (super::dynamics::Model::Rotor(r), AnalysisKind::Rotor(kind)) = (&study.model, &a.kind) {
         return super::run_rotor::run(r, kind, out, (name, earlier));
     }
-    let Some(model) = study.model.matrix().filter(|_| a.is_harmonic()) else {
+    let Some(model) = study.model.matrix().filter(|_| a.on_matrix()) else {
         return super::run_time::run(&study.model, name, &a.kind, out, earlier, progress);
     };
     match &a.kind {
@@ -333,6 +333,7 @@ fn run_one(
             Ok((curve.status, curve.events.iter().map(Into::into).collect()))
         }
         AnalysisKind::Backbone(b) => run_backbone(model, a, b, out, progress),
+        AnalysisKind::Manifold(s) => super::manifold::run(model, s, out, earlier),
         _ => unreachable!("time-domain kinds run in run_time.rs"),
     }
 }

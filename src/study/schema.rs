@@ -195,6 +195,8 @@ pub enum AnalysisKind {
     FoldCurve(FoldCurveSpec),
     /// `nnm_backbone`: the free orbits of an undamped model continued from a linear mode.
     Backbone(BackboneSpec),
+    /// `invariant_manifold`: a mode's invariant manifold and its reduced-order model.
+    Manifold(super::manifold::ManifoldSpec),
     /// `bifurcation_diagram`: brute-force section points over a parameter grid.
     BifurcationDiagram(TimeAnalysis<super::time_kinds::DiagramSpec>),
     /// A trajectory view: `time_series`, `phase_portrait`, `orbit`, `poincare_map`,
@@ -323,6 +325,7 @@ impl AnalysisSpec {
             AnalysisKind::Continuation(_) => "continuation",
             AnalysisKind::FoldCurve(_) => "fold_curve",
             AnalysisKind::Backbone(_) => "nnm_backbone",
+            AnalysisKind::Manifold(_) => "invariant_manifold",
             AnalysisKind::BifurcationDiagram(_) => "bifurcation_diagram",
             AnalysisKind::View(v, _) => v.tag(),
             AnalysisKind::Lyapunov(_) => "lyapunov",
@@ -330,6 +333,11 @@ impl AnalysisSpec {
             AnalysisKind::Cascade(_) => "period_doubling_cascade",
             AnalysisKind::Rotor(r) => r.kind(),
         }
+    }
+    /// Whether the analysis works on the matrix model: harmonic balance and invariant
+    /// manifolds.
+    pub fn on_matrix(&self) -> bool {
+        self.is_harmonic() || matches!(self.kind, AnalysisKind::Manifold(_))
     }
     /// Whether the analysis runs harmonic balance (and needs a matrix model).
     pub fn is_harmonic(&self) -> bool {
@@ -581,7 +589,7 @@ fn parse_element(
 
 /// The analysis kinds, for messages.
 const ANALYSIS_KINDS: &str = "`frf`, `continuation`, `fold_curve`, `nnm_backbone`, \
-`bifurcation_diagram`, \
+`invariant_manifold`, `bifurcation_diagram`, \
 `time_series`, `phase_portrait`, `orbit`, `poincare_map`, `spectrum`, `waterfall`, `lyapunov`, \
 `shooting`, \
 `period_doubling_cascade`, `modal`, `campbell`, `critical_speeds`, `stability`, \
@@ -641,6 +649,14 @@ fn parse_analysis(src: &Source<'_>, value: Value, i: usize) -> Result<AnalysisSp
         || ViewKind::of(&kind).is_some();
     if let Some(r) = parse_rotor_analysis(src, &mut t, &path)? {
         return Ok(r);
+    }
+    if kind == "invariant_manifold" {
+        let common = deserialize(src, t.take(&["name"]), &path)?;
+        let spec = deserialize(src, t.rest(), &path)?;
+        return Ok(AnalysisSpec {
+            common,
+            kind: AnalysisKind::Manifold(spec),
+        });
     }
     if !harmonic && !time {
         return Err(unknown_kind(src, &path, &kind, ANALYSIS_KINDS));

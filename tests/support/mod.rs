@@ -127,3 +127,28 @@ fn assert_ok(out: &std::process::Output) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The parameter values of a result's (or a summary entry's) events of `kind`, in order.
+#[allow(dead_code)]
+pub fn event_parameters(result: &serde_json::Value, kind: &str) -> Vec<f64> {
+    result["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == kind)
+        .map(|e| e["parameter"].as_f64().unwrap())
+        .collect()
+}
+
+/// The complete elliptic integral of the first kind K(m) = π / (2 AGM(1, √(1 − m)))
+/// (Abramowitz & Stegun 17.6), to rounding.
+#[allow(dead_code)]
+pub fn elliptic_k(m: f64) -> f64 {
+    let (mut a, mut b) = (1.0f64, (1.0 - m).sqrt());
+    for _ in 0..40 {
+        let (an, bn) = (0.5 * (a + b), (a * b).sqrt());
+        a = an;
+        b = bn;
+    }
+    std::f64::consts::PI / (2.0 * a)
+}
