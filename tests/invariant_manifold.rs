@@ -368,7 +368,7 @@ fn forced_reduced_model_matches_the_hb_response_near_resonance() {
     use whirl::continuation::ContinuationOptions;
     use whirl::harmonic::response::continue_response;
     use whirl::harmonic::HarmonicOptions;
-    use whirl::nnm::reduced_model::reduced_model;
+    use whirl::nnm::reduced_model::{reduced_model, RomOptions};
     use whirl::system::{ParamId, Silent};
     for force in [0.002, 0.005] {
         let model = duffing(1.0, 0.01, 1.0, 0.5, force);
@@ -397,7 +397,18 @@ fn forced_reduced_model_matches_the_hb_response_near_resonance() {
             .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
             .unwrap();
         let e = expand(&model, 1, 7, Style::NormalForm).unwrap();
-        let rom = reduced_model(&model, &e, 0.8, 200, 0, "0".into());
+        let rom = reduced_model(
+            &model,
+            &e,
+            &RomOptions {
+                rho_max: 0.8,
+                points: 200,
+                response_dof: 0,
+                response_label: "0".into(),
+                forced: true,
+                about_origin: true,
+            },
+        );
         let top = rom
             .forced
             .iter()
@@ -497,10 +508,25 @@ fn bad_manifold_keys_are_located() {
         (study(cubic, "amplitude = 0.5\nmode = 3"), "11:8".to_string(), "expected a mode between 1 and 2"),
         (study(cubic, "amplitude = 0.5\norder = 40"), "11:9".to_string(), "expected an order between 2 and 25"),
         (study(cubic, "amplitude = 0.5\npoints = 0"), "11:10".to_string(), "expected 1 to 100000 points"),
-        (study(cubic, "amplitude = 0.5\nmethod = \"galerkin\""), "11:10".to_string(), "expected `asymptotic`"),
+        (study(cubic, "amplitude = 0.5\nmethod = \"shooting\""), "11:10".to_string(), "expected `asymptotic` or `galerkin`"),
         (study(cubic, "amplitude = 0.5\noverlay = \"nothing\""), "11:11".to_string(), "earlier `frf`"),
         (study(cubic, "amplitude = 0.5\nresponse_dof = 2"), "11:16".to_string(), "DOF 2 does not exist"),
-        (study(cubic, "amplitude = 0.5\nharmonics = 5"), "11:1".to_string(), "harmonics"),
+        (study(cubic, "amplitude = 0.5\nharmonics = 5"), "11:13".to_string(), "are the Galerkin manifold's"),
+        (
+            study(cubic, "amplitude = 0.5\nmethod = \"galerkin\"\norder = 5"),
+            "12:9".to_string(),
+            "the Galerkin manifold takes `harmonics`",
+        ),
+        (
+            study(cubic, "amplitude = 0.5\nmethod = \"galerkin\"\nharmonics = 60\nnodes = 40"),
+            "12:13".to_string(),
+            "unknowns, solved densely",
+        ),
+        (
+            study(cubic, "amplitude = 0.5\nspeed = 100.0"),
+            "11:9".to_string(),
+            "this model does not spin",
+        ),
         (
             study("nonlinear = [ { kind = \"unilateral_spring\", dof = 0, gap = 0.1, stiffness = 1.0 } ]", "amplitude = 0.5"),
             "9:8".to_string(),

@@ -246,39 +246,43 @@ impl Expansion {
         c
     }
 
-    /// The largest |q_dof| over the orbit at amplitude ρ (normal form), by sampling and
-    /// Newton on the trigonometric polynomial.
+    /// The largest |q_dof| over the orbit at amplitude ρ (normal form).
     pub fn amplitude(&self, dof: usize, rho: f64) -> f64 {
-        let c = self.harmonics(dof, rho);
-        let value = |t: f64, d: u32| -> f64 {
-            c.iter()
-                .enumerate()
-                .map(|(h, z)| {
-                    let hf = h as f64;
-                    let e = C64::new(0.0, hf * t).exp() * C64::new(0.0, hf).powu(d);
-                    (z * e).re
-                })
-                .sum()
-        };
-        let samples = 16 * (self.order + 1);
-        let (mut best, mut at) = (-1.0, 0.0);
-        for l in 0..samples {
-            let t = std::f64::consts::TAU * l as f64 / samples as f64;
-            let v = value(t, 0).abs();
-            if v > best {
-                best = v;
-                at = t;
-            }
-        }
-        for _ in 0..4 {
-            let (d1, d2) = (value(at, 1), value(at, 2));
-            if d2 == 0.0 {
-                break;
-            }
-            at -= d1 / d2;
-        }
-        best.max(value(at, 0).abs())
+        max_abs(&self.harmonics(dof, rho))
     }
+}
+
+/// max over θ of |Re Σ_h c_h e^{ihθ}|, by sampling 16 points per harmonic and Newton on the
+/// derivative from the largest sample.
+pub(super) fn max_abs(c: &[C64]) -> f64 {
+    let value = |t: f64, d: u32| -> f64 {
+        c.iter()
+            .enumerate()
+            .map(|(h, z)| {
+                let hf = h as f64;
+                let e = C64::new(0.0, hf * t).exp() * C64::new(0.0, hf).powu(d);
+                (z * e).re
+            })
+            .sum()
+    };
+    let samples = 16 * c.len().max(1);
+    let (mut best, mut at) = (-1.0f64, 0.0);
+    for l in 0..samples {
+        let t = std::f64::consts::TAU * l as f64 / samples as f64;
+        let v = value(t, 0).abs();
+        if v > best {
+            best = v;
+            at = t;
+        }
+    }
+    for _ in 0..4 {
+        let (d1, d2) = (value(at, 1), value(at, 2));
+        if d2 == 0.0 {
+            break;
+        }
+        at -= d1 / d2;
+    }
+    best.max(value(at, 0).abs())
 }
 
 /// The master eigenvector v = [φ; λφ] (φ scaled to ½ at its largest DOF j), the left one
@@ -323,6 +327,45 @@ fn master_pair(
     Some((v, u, j))
 }
 
+/// The master mode of the linearised model M, C, K: its eigenvalue, right and left
+/// eigenvectors ([`master_pair`]), phase DOF, and every oscillating mode (Im λ > 0, by
+/// frequency).
+pub(super) struct Master {
+    pub lambda: C64,
+    pub v: Vec<C64>,
+    pub u: Vec<C64>,
+    pub phase_dof: usize,
+    pub modes: Vec<(C64, Vec<C64>)>,
+}
+
+/// Linear mode `mode` (1-based, by frequency) of M, C, K.
+pub(super) fn master(
+    m: &Mat<f64>,
+    c: &Mat<f64>,
+    k: &Mat<f64>,
+    mode: usize,
+) -> Result<Master, ManifoldError> {
+    let n = m.nrows();
+    let mut modes =
+        crate::modal::modal::dense_eigenpairs(m, c, k, n).map_err(|_| ManifoldError::Modes)?;
+    modes.sort_by(|a, b| a.0.im.total_cmp(&b.0.im));
+    if mode == 0 || mode > modes.len() {
+        return Err(ManifoldError::NoMode {
+            mode,
+            count: modes.len(),
+        });
+    }
+    let (lambda, shape) = modes[mode - 1].clone();
+    let (v, u, phase_dof) = master_pair(m, c, k, lambda, &shape).ok_or(ManifoldError::Modes)?;
+    Ok(Master {
+        lambda,
+        v,
+        u,
+        phase_dof,
+        modes,
+    })
+}
+
 /// y = B x with B = diag(I, M).
 fn apply_b(m: &Mat<f64>, x: &[C64], y: &mut [C64]) {
     let n = m.nrows();
@@ -362,18 +405,13 @@ pub fn expand<S: SecondOrderSystem>(
         }
         springs.push((d, coeffs));
     }
-    let modes =
-        crate::modal::modal::dense_eigenpairs(&m, &c, &k, n).map_err(|_| ManifoldError::Modes)?;
-    let mut modes = modes;
-    modes.sort_by(|a, b| a.0.im.total_cmp(&b.0.im));
-    if mode == 0 || mode > modes.len() {
-        return Err(ManifoldError::NoMode {
-            mode,
-            count: modes.len(),
-        });
-    }
-    let (lambda, shape) = modes[mode - 1].clone();
-    let (v, u, phase_dof) = master_pair(&m, &c, &k, lambda, &shape).ok_or(ManifoldError::Modes)?;
+    let Master {
+        lambda,
+        v,
+        u,
+        phase_dof,
+        modes,
+    } = master(&m, &c, &k, mode)?;
     let vb: Vec<C64> = v.iter().map(|z| z.conj()).collect();
     let ub: Vec<C64> = u.iter().map(|z| z.conj()).collect();
     let (mut bv, mut bvb) = (

@@ -3,6 +3,7 @@
 //! manifolds of a mode pair and their one-DOF reduced dynamics.
 
 pub mod backbone;
+pub mod galerkin;
 pub mod manifold;
 pub mod reduced_model;
 pub mod shooting;

@@ -12,10 +12,88 @@
 //! determinant D′D/ρ + ρ(ω − Ω)ω′ + (ω − Ω)²: stable when the trace is negative and the
 //! determinant positive; the folds are where the determinant vanishes.
 
-use super::manifold::Expansion;
+use super::manifold::{Expansion, Style};
 use crate::linalg::C64;
 use crate::system::{SecondOrderSystem, Status};
 use serde::{Deserialize, Serialize};
+
+/// What the reduced-order model reads from a manifold in normal-form polar coordinates
+/// ρ̇ = −D(ρ), θ̇ = ω(ρ), however it was computed.
+pub trait ReducedDynamics {
+    /// `asymptotic` or `galerkin`.
+    fn method(&self) -> &'static str;
+    /// The expansion's order, or the Galerkin manifold's highest harmonic.
+    fn order(&self) -> usize;
+    /// The master mode (1-based).
+    fn mode(&self) -> usize;
+    /// Its eigenvalue λ [1/s].
+    fn lambda(&self) -> C64;
+    /// The DOF where the master shape is largest.
+    fn phase_dof(&self) -> usize;
+    /// DOFs of the model.
+    fn ndof(&self) -> usize;
+    /// ψ: a load f enters ṗ as ψᵀf.
+    fn left_displacement(&self) -> &[C64];
+    /// Normal-form coefficients βₖ (empty when the manifold is not a polynomial).
+    fn normal_form(&self) -> Vec<C64>;
+    /// ω, dω/dρ, D and dD/dρ at ρ.
+    fn polar(&self, rho: f64) -> (f64, f64, f64, f64);
+    /// Largest |q_dof| over the orbit of amplitude ρ.
+    fn amplitude(&self, dof: usize, rho: f64) -> f64;
+    /// The state [q; q̇] at (ρ, θ = 0) (relative to the equilibrium).
+    fn state_into(&self, rho: f64, out: &mut [f64]);
+    /// How the computation ended.
+    fn status(&self) -> Status {
+        Status::Success
+    }
+}
+
+impl ReducedDynamics for Expansion {
+    fn method(&self) -> &'static str {
+        "asymptotic"
+    }
+    fn order(&self) -> usize {
+        self.order
+    }
+    fn mode(&self) -> usize {
+        self.mode
+    }
+    fn lambda(&self) -> C64 {
+        self.lambda
+    }
+    fn phase_dof(&self) -> usize {
+        self.phase_dof
+    }
+    fn ndof(&self) -> usize {
+        Expansion::ndof(self)
+    }
+    fn left_displacement(&self) -> &[C64] {
+        Expansion::left_displacement(self)
+    }
+    fn normal_form(&self) -> Vec<C64> {
+        assert_eq!(self.style, Style::NormalForm, "a graph has no backbone");
+        Expansion::normal_form(self)
+    }
+    fn polar(&self, rho: f64) -> (f64, f64, f64, f64) {
+        let (mut w, mut dw, mut dd, mut ddd) = (0.0, 0.0, 0.0, 0.0);
+        for (k, b) in Expansion::normal_form(self).iter().enumerate() {
+            let k2 = 2 * k as i32;
+            w += b.im * rho.powi(k2);
+            if k > 0 {
+                dw += b.im * k2 as f64 * rho.powi(k2 - 1);
+            }
+            dd -= b.re * rho.powi(k2 + 1);
+            ddd -= b.re * (k2 + 1) as f64 * rho.powi(k2);
+        }
+        (w, dw, dd, ddd)
+    }
+    fn amplitude(&self, dof: usize, rho: f64) -> f64 {
+        Expansion::amplitude(self, dof, rho)
+    }
+    fn state_into(&self, rho: f64, out: &mut [f64]) {
+        Expansion::state_into(self, C64::new(rho, 0.0), out)
+    }
+}
 
 /// Layout version of [`InvariantManifold`].
 pub const SCHEMA_VERSION: u32 = 1;
@@ -60,9 +138,9 @@ pub struct InvariantManifold {
     pub schema_version: u32,
     /// `invariant_manifold`.
     pub kind: String,
-    /// `asymptotic`.
+    /// `asymptotic` or `galerkin`.
     pub method: String,
-    /// Order of the expansion.
+    /// Order of the expansion, or the Galerkin manifold's highest harmonic.
     pub order: usize,
     /// The master mode (1-based).
     pub mode: usize,
@@ -90,7 +168,7 @@ pub struct InvariantManifold {
     /// The full model's HB frequency response drawn under the forced one (an earlier `frf`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overlay: Option<Overlay>,
-    /// Success (the expansion itself never fails once started).
+    /// `Success`, or the Galerkin continuation's failure (the manifold up to there kept).
     pub status: Status,
 }
 
@@ -114,6 +192,25 @@ pub struct OverlayPoint {
     pub stable: Option<bool>,
 }
 
+/// What [`reduced_model`] samples and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RomOptions {
+    /// Largest amplitude ρ.
+    pub rho_max: f64,
+    /// Backbone points from ρ_max/points to ρ_max.
+    pub points: usize,
+    /// The DOF of `amplitude` and of the forced response.
+    pub response_dof: usize,
+    /// Its name.
+    pub response_label: String,
+    /// Whether the model's harmonic load is a free-frequency excitation to respond to (not
+    /// an unbalance turning with the rotor).
+    pub forced: bool,
+    /// Whether the manifold grows from q = 0 (else the energy column is NaN: the elements'
+    /// potential is measured from there).
+    pub about_origin: bool,
+}
+
 /// Whether a forced response needs the model's harmonic-1 load, and that load (f_cos, f_sin).
 fn harmonic_load<S: SecondOrderSystem>(model: &S) -> Option<(Vec<f64>, Vec<f64>)> {
     let h = model
@@ -127,19 +224,23 @@ fn harmonic_load<S: SecondOrderSystem>(model: &S) -> Option<(Vec<f64>, Vec<f64>)
 /// when the model carries a harmonic load.
 pub fn reduced_model<S: SecondOrderSystem>(
     model: &S,
-    e: &Expansion,
-    rho_max: f64,
-    points: usize,
-    response_dof: usize,
-    response_label: String,
+    e: &dyn ReducedDynamics,
+    opts: &RomOptions,
 ) -> InvariantManifold {
+    let RomOptions {
+        rho_max,
+        points,
+        response_dof,
+        ..
+    } = *opts;
     let n = e.ndof();
     let mut x = vec![0.0; 2 * n];
     let backbone: Vec<ManifoldPoint> = (1..=points)
         .map(|i| {
             let rho = rho_max * i as f64 / points as f64;
-            let (w, d) = e.backbone(rho).expect("normal form");
-            e.state_into(C64::new(rho, 0.0), &mut x);
+            let (w, _, dd, _) = e.polar(rho);
+            let d = dd / rho;
+            e.state_into(rho, &mut x);
             let (q, v) = x.split_at(n);
             let amplitudes: Vec<f64> = (0..n).map(|j| e.amplitude(j, rho)).collect();
             ManifoldPoint {
@@ -148,12 +249,21 @@ pub fn reduced_model<S: SecondOrderSystem>(
                 decay_rate: d,
                 damping_ratio: d / d.hypot(w),
                 amplitude: amplitudes[response_dof],
-                energy: super::backbone::energy(model, q, v),
+                energy: if opts.about_origin {
+                    super::backbone::energy(model, q, v)
+                } else {
+                    f64::NAN
+                },
                 amplitudes,
             }
         })
         .collect();
-    let forcing = harmonic_load(model).map(|(fc, fs)| {
+    let load = if opts.forced {
+        harmonic_load(model)
+    } else {
+        None
+    };
+    let forcing = load.map(|(fc, fs)| {
         let psi = e.left_displacement();
         let f: C64 = (0..n)
             .map(|i| psi[i] * C64::new(fc[i], -fs[i]))
@@ -164,52 +274,38 @@ pub fn reduced_model<S: SecondOrderSystem>(
     let (forced, folds) = forcing.map_or_else(Default::default, |f| {
         forced_response(e, f.norm(), rho_max, points, response_dof)
     });
+    let lambda = e.lambda();
     InvariantManifold {
         schema_version: SCHEMA_VERSION,
         kind: "invariant_manifold".into(),
-        method: "asymptotic".into(),
-        order: e.order,
-        mode: e.mode,
-        eigenvalue: [e.lambda.re, e.lambda.im],
-        phase_dof: e.phase_dof,
+        method: e.method().into(),
+        order: e.order(),
+        mode: e.mode(),
+        eigenvalue: [lambda.re, lambda.im],
+        phase_dof: e.phase_dof(),
         response_dof,
-        response_label,
+        response_label: opts.response_label.clone(),
         normal_form: e.normal_form().iter().map(|b| [b.re, b.im]).collect(),
         points: backbone,
         forcing: forcing.map(|f| [f.re, f.im]),
         forced,
         folds,
         overlay: None,
-        status: Status::Success,
+        status: e.status(),
     }
-}
-
-/// ω, ω′, D = dρ and D′ at ρ from the normal form.
-fn polar(e: &Expansion, rho: f64) -> (f64, f64, f64, f64) {
-    let (mut w, mut dw, mut dd, mut ddd) = (0.0, 0.0, 0.0, 0.0);
-    for (k, b) in e.normal_form().iter().enumerate() {
-        let k2 = 2 * k as i32;
-        w += b.im * rho.powi(k2);
-        if k > 0 {
-            dw += b.im * k2 as f64 * rho.powi(k2 - 1);
-        }
-        dd -= b.re * rho.powi(k2 + 1);
-        ddd -= b.re * (k2 + 1) as f64 * rho.powi(k2);
-    }
-    (w, dw, dd, ddd)
 }
 
 /// The steady state on the branch `sign` (−1 below the backbone, +1 above) at amplitude ρ,
 /// if it exists within ω₀/2 … 2ω₀, and its determinant (negative between folds).
 fn steady_state(
-    e: &Expansion,
+    e: &dyn ReducedDynamics,
     f: f64,
     rho: f64,
     sign: f64,
     dof: usize,
 ) -> Option<(ForcedPoint, f64)> {
-    let w0 = e.lambda.im;
-    let (w, dw, dd, ddd) = polar(e, rho);
+    let w0 = e.lambda().im;
+    let (w, dw, dd, ddd) = e.polar(rho);
     let disc = (f / rho).powi(2) - (dd / rho).powi(2);
     if disc < 0.0 {
         return None;
@@ -234,7 +330,7 @@ fn steady_state(
 /// is the lower root going up in ρ and the upper one coming back; and the folds, where the
 /// determinant changes sign between grid amplitudes, by bisection.
 fn forced_response(
-    e: &Expansion,
+    e: &dyn ReducedDynamics,
     f: f64,
     rho_max: f64,
     points: usize,

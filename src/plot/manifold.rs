@@ -79,8 +79,14 @@ impl Figure for ManifoldFigure<'_> {
         runs.retain(|r| r.1.len() > 1);
         let frame = Frame {
             title: format!(
-                "Invariant manifold of mode {} (order {}, ω₀ = {:.4} rad/s)",
-                r.mode, r.order, r.eigenvalue[1]
+                "Invariant manifold of mode {} ({}, ω₀ = {:.4} rad/s)",
+                r.mode,
+                if r.method == "galerkin" {
+                    format!("Galerkin, H = {}", r.order)
+                } else {
+                    format!("order {}", r.order)
+                },
+                r.eigenvalue[1]
             ),
             x_desc: "ω [rad/s]".into(),
             y_desc: if r.response_label.parse::<usize>().is_ok() {
