@@ -615,6 +615,7 @@ fn mutated_results() {
         "asymmetric_shaft_map",
         "duffing_cusp",
         "internal_damping_instability",
+        "two_dof_manifold",
     ] {
         sources.push((root().join(format!("studies/{s}.toml")), tmp.path().join(s)));
     }

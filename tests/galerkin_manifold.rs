@@ -12,6 +12,18 @@ use whirl::nnm::galerkin::{galerkin, GalerkinOptions};
 use whirl::nnm::manifold::{expand, Style};
 use whirl::system::LocalNonlinearity;
 
+/// One RK4 step of the reduced model (ρ̇, θ̇) = `polar`(ρ) from (ρ, θ).
+fn reduced_step(polar: &dyn Fn(f64) -> (f64, f64), rho: f64, theta: f64, dt: f64) -> (f64, f64) {
+    let (k1, l1) = polar(rho);
+    let (k2, l2) = polar(rho + 0.5 * dt * k1);
+    let (k3, l3) = polar(rho + 0.5 * dt * k2);
+    let (k4, l4) = polar(rho + dt * k3);
+    (
+        rho + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4),
+        theta + dt / 6.0 * (l1 + 2.0 * l2 + 2.0 * l3 + l4),
+    )
+}
+
 fn mat(rows: &[&[f64]]) -> faer::Mat<f64> {
     faer::Mat::from_fn(rows.len(), rows.len(), |i, j| rows[i][j])
 }
@@ -212,12 +224,7 @@ fn damped_galerkin_manifold_is_invariant_under_the_full_flow() {
         let (mut worst, mut t) = (0.0f64, 0.0);
         let mut predicted = vec![0.0; 4];
         for step in 1..=(10.0 * std::f64::consts::TAU / dt) as usize {
-            let (k1, l1) = polar(rho);
-            let (k2, l2) = polar(rho + 0.5 * dt * k1);
-            let (k3, l3) = polar(rho + 0.5 * dt * k2);
-            let (k4, l4) = polar(rho + dt * k3);
-            rho += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            theta += dt / 6.0 * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
+            (rho, theta) = reduced_step(&polar, rho, theta, dt);
             t += dt;
             if step % 500 == 0 {
                 dp.set_stop(Some(t));
@@ -253,4 +260,92 @@ fn damped_galerkin_manifold_is_invariant_under_the_full_flow() {
     assert!(rho < 0.6 * rho0, "decayed to {rho}");
     assert!(galerkin_gap < 1e-8, "{galerkin_gap}");
     assert!(asymptotic_gap > 1e-5, "{asymptotic_gap}");
+}
+
+/// studies/journal_rotor_nnm.toml (seed 10): the 6-DOF Craig–Bampton model of a shaft on two
+/// short journal bearings under its weight at 500 rad/s. From each manifold's state (about the
+/// static equilibrium) at 95 % of its largest amplitude, Dormand–Prince (rtol 1e-10) on the
+/// 6-DOF model — films, gyroscopics and all — follows the manifold at the reduced model's
+/// (ρ(t), θ(t)) over 5 periods while the amplitude decays (27-fold forward, 3.5-fold backward). The gap (largest over the
+/// DOFs, each relative to its orbit's size at the start) is the phase truncation's: the
+/// π film's force is not smooth where its film ruptures, so its harmonics fall slowly and the
+/// gap with them (forward mode, 10 amplitudes: 2.1e-2 at H = 5, 8.1e-3 at H = 9, 2.9e-3 at
+/// H = 13). Asserted: H = 9 at least 1.6× closer than H = 5, and within 1.5e-2.
+#[test]
+fn journal_rotor_manifolds_hold_under_the_reduced_models_flow() {
+    use whirl::system::{ParamId, SecondOrderSystem};
+    let study = whirl::study::resolve::load(std::path::Path::new("studies/journal_rotor_nnm.toml"))
+        .unwrap();
+    let mut model = study.model.matrix().unwrap().clone();
+    model.set_param(&ParamId("speed".into()), 500.0);
+    let q0 = whirl::modal::equilibrium::static_equilibrium(&mut model).unwrap();
+    let n = model.ndof();
+    let gap = |mode: usize, rho_max: f64, harmonics: usize| -> f64 {
+        let opts = GalerkinOptions {
+            harmonics,
+            nodes: 10,
+            samples: 0,
+        };
+        let g = galerkin(&model, mode, rho_max, Some(&q0), &opts).unwrap();
+        let rho0 = 0.95 * rho_max;
+        let mut x0 = vec![0.0; 2 * n];
+        g.state_at(rho0, 0.0, &mut x0);
+        for i in 0..n {
+            x0[i] += q0[i];
+        }
+        let mut sys = whirl::time::StateSpace::new(model.clone(), 1.0).unwrap();
+        let mut dp = whirl::time::Dopri5::new(
+            2 * n,
+            whirl::time::IntegratorOptions {
+                rtol: 1e-10,
+                atol: 1e-16,
+                ..Default::default()
+            },
+        );
+        dp.init(&mut sys, 0.0, &x0);
+        let period = std::f64::consts::TAU / g.lambda.im;
+        let (mut rho, mut theta) = (rho0, 0.0f64);
+        let dt = period / 400.0;
+        let (mut worst, mut t) = (0.0f64, 0.0);
+        let mut predicted = vec![0.0; 2 * n];
+        let f = |r: f64| {
+            let (w, _, d, _) = g.polar_at(r);
+            (-d, w)
+        };
+        // The size of the orbit at each DOF, to measure the gap against.
+        let scale: Vec<f64> = (0..2 * n)
+            .map(|i| {
+                (0..32)
+                    .map(|l| {
+                        let mut s = vec![0.0; 2 * n];
+                        g.state_at(rho0, std::f64::consts::TAU * l as f64 / 32.0, &mut s);
+                        s[i].abs()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        for step in 1..=2000 {
+            (rho, theta) = reduced_step(&f, rho, theta, dt);
+            t += dt;
+            if step % 20 == 0 {
+                dp.set_stop(Some(t));
+                assert!(matches!(
+                    dp.integrate_to(&mut sys, t),
+                    whirl::system::Status::Success
+                ));
+                g.state_at(rho, theta, &mut predicted);
+                for i in 0..2 * n {
+                    let base = if i < n { q0[i] } else { 0.0 };
+                    worst = worst.max((dp.x()[i] - base - predicted[i]).abs() / scale[i]);
+                }
+            }
+        }
+        println!("mode {mode}, H = {harmonics}: the 6-DOF flow follows the manifold to {worst:.2e} (ρ {rho0:.3e} → {rho:.3e})");
+        assert!(rho < 0.5 * rho0, "decayed to {rho}");
+        worst
+    };
+    for (mode, rho_max) in [(4, 1.6e-4), (3, 1.1e-4)] {
+        let (coarse, fine) = (gap(mode, rho_max, 5), gap(mode, rho_max, 9));
+        assert!(fine < coarse / 1.6 && fine < 1.5e-2, "{coarse} {fine}");
+    }
 }

@@ -439,7 +439,10 @@ pub fn galerkin<S: SecondOrderSystem>(
     let mut jac = Mat::<f64>::zeros(size, size);
     let mut solve =
         |x: &mut Vec<f64>, rho: &[f64], d: &Mat<f64>, sys: &mut System<'_, S>| -> bool {
-            for _ in 0..30 {
+            // A step that doubles after a few iterations means the guess was too far: give up
+            // early, so that the continuation retries a smaller amplitude step.
+            let mut last = f64::INFINITY;
+            for iteration in 0..30 {
                 sys.evaluate(x, rho, d, &mut res, Some(&mut jac));
                 let rhs = Mat::from_fn(size, 1, |i, _| res[i]);
                 let dx = jac.partial_piv_lu().solve(&rhs);
@@ -448,9 +451,10 @@ pub fn galerkin<S: SecondOrderSystem>(
                     x[i] -= dx[(i, 0)];
                     step = step.max(dx[(i, 0)].abs());
                 }
-                if !step.is_finite() {
+                if !step.is_finite() || (iteration >= 4 && step > 2.0 * last) {
                     return false;
                 }
+                last = step;
                 let size_x = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 if step <= 1e-11 * size_x {
                     sys.evaluate(x, rho, d, &mut res, None);
@@ -630,5 +634,75 @@ impl super::reduced_model::ReducedDynamics for GalerkinManifold {
     }
     fn status(&self) -> Status {
         self.status.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The analytic Jacobian of the Galerkin system equals central differences of its
+    /// residual (a damped, velocity-dependent model: a cubic spring and a film-like
+    /// quadratic damper), to the differences' own error.
+    #[test]
+    fn jacobian_is_the_residual_derivative() {
+        use crate::models::nonlinear::{Attachment, PolynomialSpring};
+        use crate::models::MechanicalModel;
+        let mat = |r: [[f64; 2]; 2]| Mat::from_fn(2, 2, |i, j| r[i][j]);
+        let model = MechanicalModel::new(
+            mat([[1.0, 0.0], [0.0, 1.5]]),
+            mat([[0.05, 0.3], [-0.3, 0.04]]),
+            mat([[2.0, -1.0], [-1.2, 2.0]]),
+            vec![
+                Box::new(PolynomialSpring::cubic(Attachment::Grounded(0), 0.5))
+                    as Box<dyn crate::system::LocalNonlinearity>,
+                Box::new(PolynomialSpring::new(
+                    Attachment::Between(0, 1),
+                    vec![0.0, 0.2],
+                )),
+            ],
+            vec![0.0, 0.0],
+        );
+        let (m, c, k) = linearised(&model, &[0.0, 0.0]);
+        let ms = master(&m, &c, &k, 1).unwrap();
+        let n = 2;
+        let b: Vec<C64> = (0..n)
+            .map(|l| (0..n).map(|i| ms.u[n + i] * m[(i, l)]).sum())
+            .collect();
+        let mut sys = System {
+            model: &model,
+            q0: vec![0.0; n],
+            f0: vec![0.0; n],
+            n,
+            h: 3,
+            samples: 32,
+            a: ms.u[..n].to_vec(),
+            b,
+            scratch: ElementScratch::for_elements(model.nonlinear()),
+        };
+        let nodes = 4;
+        let (rho, _, d) = chebyshev(nodes, 0.5);
+        let size = nodes * sys.per();
+        let x: Vec<f64> = (0..size)
+            .map(|i| 0.3 * ((i as f64) * 0.7).sin() + 0.1)
+            .collect();
+        let mut jac = Mat::<f64>::zeros(size, size);
+        let mut r0 = vec![0.0; size];
+        sys.evaluate(&x, &rho[1..], &d, &mut r0, Some(&mut jac));
+        let (mut rp, mut rm) = (vec![0.0; size], vec![0.0; size]);
+        let mut worst = 0.0f64;
+        for j in 0..size {
+            let h = 1e-6;
+            let mut xp = x.clone();
+            xp[j] += h;
+            sys.evaluate(&xp, &rho[1..], &d, &mut rp, None);
+            xp[j] -= 2.0 * h;
+            sys.evaluate(&xp, &rho[1..], &d, &mut rm, None);
+            for i in 0..size {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                worst = worst.max((fd - jac[(i, j)]).abs());
+            }
+        }
+        assert!(worst < 1e-7, "Jacobian off by {worst}");
     }
 }

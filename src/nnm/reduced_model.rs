@@ -95,6 +95,13 @@ impl ReducedDynamics for Expansion {
     }
 }
 
+/// Two numbers, either of which may be `null` (NaN).
+fn pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = crate::nan_json::vec(d)?;
+    <[f64; 2]>::try_from(v.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(v.len(), &"two numbers"))
+}
+
 /// Layout version of [`InvariantManifold`].
 pub const SCHEMA_VERSION: u32 = 1;
 
@@ -102,18 +109,25 @@ pub const SCHEMA_VERSION: u32 = 1;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ManifoldPoint {
     /// Normal-form amplitude ρ (the phase DOF's amplitude to first order) [m].
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub rho: f64,
     /// θ̇ = ω(ρ) [rad/s].
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub frequency: f64,
     /// −ρ̇/ρ [1/s].
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub decay_rate: f64,
     /// d / √(d² + ω²): the linear damping ratio at ρ → 0.
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub damping_ratio: f64,
     /// Largest |q| of the response DOF over the orbit [m].
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub amplitude: f64,
     /// E = ½q̇ᵀMq̇ + ½qᵀKq + the elements' potential at θ = 0 [J].
+    #[serde(deserialize_with = "crate::nan_json::f64")]
     pub energy: f64,
     /// Largest |q| of every DOF over the orbit [m].
+    #[serde(deserialize_with = "crate::nan_json::vec")]
     pub amplitudes: Vec<f64>,
 }
 
@@ -144,7 +158,8 @@ pub struct InvariantManifold {
     pub order: usize,
     /// The master mode (1-based).
     pub mode: usize,
-    /// Its eigenvalue [Re, Im] [1/s].
+    /// Its eigenvalue [Re, Im] [1/s] (NaN when the manifold could not start).
+    #[serde(deserialize_with = "pair")]
     pub eigenvalue: [f64; 2],
     /// The DOF where the master shape is largest (scaled to ½ there).
     pub phase_dof: usize,
