@@ -79,25 +79,34 @@ impl Figure for ManifoldFigure<'_> {
         runs.retain(|r| r.1.len() > 1);
         let frame = Frame {
             title: format!(
-                "Invariant manifold of mode {} ({}, ω₀ = {:.4} rad/s)",
+                "Invariant manifold of mode {}, {}",
                 r.mode,
                 if r.method == "galerkin" {
-                    format!("Galerkin, H = {}", r.order)
+                    format!("Galerkin H = {}", r.order)
                 } else {
                     format!("order {}", r.order)
-                },
-                r.eigenvalue[1]
+                }
             ),
             x_desc: "ω [rad/s]".into(),
-            y_desc: if r.response_label.parse::<usize>().is_ok() {
-                format!("max |q{}| [m]", r.response_label)
-            } else {
-                format!("max |{}| [m]", r.response_label)
-            },
+            y_desc: amplitude_label(r),
             x,
             y: (0.0, style::padded(0.0, y1).1),
         };
-        let mut chart = style::chart(root, &frame)?;
+        // With damping, a side panel of the damping ratio over the same amplitude axis.
+        let damped = r
+            .points
+            .iter()
+            .any(|p| p.decay_rate != 0.0 && p.decay_rate.is_finite());
+        let (main, side) = if damped {
+            let (left, right) = root.split_horizontally(style::SIZE.0 * 5 / 8);
+            (left, Some(right))
+        } else {
+            (root.clone(), None)
+        };
+        if let Some(side) = &side {
+            damping_panel(r, side, frame.y)?;
+        }
+        let mut chart = style::chart(&main, &frame)?;
         if data.is_empty() {
             return style::centre_note(&mut chart, &frame, "no points");
         }
@@ -166,4 +175,49 @@ impl Figure for ManifoldFigure<'_> {
         }
         style::legend(&mut chart, &lines, &labels)
     }
+}
+
+/// The amplitude axis's name.
+fn amplitude_label(r: &InvariantManifold) -> String {
+    if r.response_label.parse::<usize>().is_ok() {
+        format!("max |q{}| [m]", r.response_label)
+    } else {
+        format!("max |{}| [m]", r.response_label)
+    }
+}
+
+/// The reduced model's damping ratio over the amplitude (the main panel's y axis).
+fn damping_panel<DB: DrawingBackend>(
+    r: &InvariantManifold,
+    area: &DrawingArea<DB, Shift>,
+    y: (f64, f64),
+) -> Result<(), String> {
+    // ζ in per cent.
+    let line: Vec<(f64, f64)> = r
+        .points
+        .iter()
+        .filter_map(|p| style::finite(100.0 * p.damping_ratio, p.amplitude))
+        .collect();
+    let (lo, hi) = line
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let x = if lo.is_finite() {
+        style::padded(lo, hi)
+    } else {
+        (0.0, 1.0)
+    };
+    let frame = Frame {
+        title: "Damping ratio".into(),
+        x_desc: "ζ [%]".into(),
+        y_desc: amplitude_label(r),
+        x,
+        y,
+    };
+    let mut chart = style::chart_with_x_labels(area, &frame, 4)?;
+    chart
+        .draw_series(LineSeries::new(line, style::line_style()))
+        .msg()?;
+    Ok(())
 }

@@ -209,6 +209,15 @@ pub(crate) fn chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     frame: &Frame,
 ) -> Result<Chart<'a, DB>, String> {
+    chart_with_x_labels(root, frame, 10)
+}
+
+/// [`chart`] with at most `x_labels` tick labels on x (narrow panels).
+pub(crate) fn chart_with_x_labels<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    frame: &Frame,
+    x_labels: usize,
+) -> Result<Chart<'a, DB>, String> {
     root.fill(&WHITE).msg()?;
     let mut chart = ChartBuilder::on(root)
         .caption(&frame.title, (FONT, TITLE_SIZE))
@@ -226,7 +235,7 @@ pub(crate) fn chart<'a, DB: DrawingBackend>(
         .y_desc(frame.y_desc.as_str())
         .axis_desc_style((FONT, DESC_SIZE))
         .label_style((FONT, TICK_SIZE))
-        .x_labels(10)
+        .x_labels(x_labels)
         .y_labels(10)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
