@@ -1,6 +1,8 @@
 #![allow(clippy::needless_range_loop)]
 //! Benchmarks of the spine: the whole Duffing FRF (as `whirl run` solves it) and one
-//! continuation step on a 50-DOF cubic chain against one LU of its Jacobian.
+//! continuation step on a 50-DOF cubic chain against one LU of its Jacobian; the invariant
+//! manifold of the damped 2-DOF benchmark's in-phase mode, asymptotic (order 7) and Galerkin
+//! (H = 9, 12 amplitudes).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -116,9 +118,48 @@ fn chain_step(c: &mut Criterion) {
     });
 }
 
+/// The damped 2-DOF benchmark of studies/two_dof_manifold.toml.
+fn benchmark() -> MechanicalModel {
+    let mat = |r: [[f64; 2]; 2]| faer::Mat::from_fn(2, 2, |i, j| r[i][j]);
+    MechanicalModel::new(
+        mat([[1.0, 0.0], [0.0, 1.0]]),
+        mat([[0.02, -0.01], [-0.01, 0.02]]),
+        mat([[2.0, -1.0], [-1.0, 2.0]]),
+        vec![Box::new(PolynomialSpring::cubic(
+            Attachment::Grounded(0),
+            0.5,
+        ))],
+        vec![0.01, 0.0],
+    )
+}
+
+fn invariant_manifold(c: &mut Criterion) {
+    use whirl::nnm::galerkin::{galerkin, GalerkinOptions};
+    use whirl::nnm::manifold::{expand, Style};
+    whirl::linalg::init_single_threaded();
+    let model = benchmark();
+    c.bench_function("manifold_asymptotic_order7_2dof", |b| {
+        b.iter(|| black_box(expand(&model, 1, 7, Style::NormalForm).unwrap()))
+    });
+    let opts = GalerkinOptions {
+        harmonics: 9,
+        nodes: 12,
+        samples: 0,
+    };
+    c.bench_function("manifold_galerkin_H9_N12_2dof", |b| {
+        b.iter(|| black_box(galerkin(&model, 1, 1.2, None, &opts).unwrap()))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20);
     targets = duffing_frf, chain_step
 }
-criterion_main!(benches);
+
+criterion_group! {
+    name = manifolds;
+    config = Criterion::default().sample_size(10);
+    targets = invariant_manifold
+}
+criterion_main!(benches, manifolds);
