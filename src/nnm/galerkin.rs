@@ -170,6 +170,19 @@ struct System<'m, S: SecondOrderSystem> {
     a: Vec<C64>,
     b: Vec<C64>,
     scratch: ElementScratch,
+    /// basis(g, θ_s) at the force samples, per basis function g.
+    table: Vec<Vec<f64>>,
+}
+
+/// The Fourier basis (2H + 1 functions) at `samples` equally spaced angles.
+fn basis_table(h: usize, samples: usize) -> Vec<Vec<f64>> {
+    (0..2 * h + 1)
+        .map(|g| {
+            (0..samples)
+                .map(|s| basis(g, std::f64::consts::TAU * s as f64 / samples as f64))
+                .collect()
+        })
+        .collect()
 }
 
 impl<S: SecondOrderSystem> System<'_, S> {
@@ -215,13 +228,9 @@ impl<S: SecondOrderSystem> System<'_, S> {
         let mut dv = vec![0.0; fl];
         let mut drq = vec![0.0; nf];
         let mut drv = vec![0.0; nf];
+        let mut dtv = vec![0.0; nf];
         let ls = self.samples;
-        let thetas: Vec<f64> = (0..ls)
-            .map(|s| std::f64::consts::TAU * s as f64 / ls as f64)
-            .collect();
-        let table: Vec<Vec<f64>> = (0..fl)
-            .map(|g| thetas.iter().map(|&t| basis(g, t)).collect())
-            .collect();
+        let table = &self.table;
         let ctx = Context::of(self.model, 0.0, 0.0);
         let elements = self.model.nonlinear();
         let (mut qs, mut vs, mut fs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -301,6 +310,11 @@ impl<S: SecondOrderSystem> System<'_, S> {
                     }
                 }
             }
+            // ∂V/∂θ of every DOF, once per amplitude.
+            for l in 0..n {
+                self.d_theta(&xv[l * fl..(l + 1) * fl], &mut dv);
+                dtv[l * fl..(l + 1) * fl].copy_from_slice(&dv);
+            }
             for i in 0..n {
                 for f in 0..fl {
                     let mut e2 = force[i * fl + f];
@@ -309,8 +323,7 @@ impl<S: SecondOrderSystem> System<'_, S> {
                         if mil == 0.0 && cil == 0.0 && kil == 0.0 {
                             continue;
                         }
-                        self.d_theta(&xv[l * fl..(l + 1) * fl], &mut dv);
-                        e2 += mil * (r * drv[l * fl + f] + om * dv[f])
+                        e2 += mil * (r * drv[l * fl + f] + om * dtv[l * fl + f])
                             + cil * xv[l * fl + f]
                             + kil * xq[l * fl + f];
                     }
@@ -322,7 +335,6 @@ impl<S: SecondOrderSystem> System<'_, S> {
                         if mil == 0.0 && cil == 0.0 && kil == 0.0 {
                             continue;
                         }
-                        self.d_theta(&xv[l * fl..(l + 1) * fl], &mut dv);
                         for f in 0..fl {
                             let row = base + nf + i * fl + f;
                             for kk in 0..nodes {
@@ -331,7 +343,7 @@ impl<S: SecondOrderSystem> System<'_, S> {
                             jm[(row, base + nf + l * fl + f)] += cil;
                             jm[(row, base + l * fl + f)] += kil;
                             jm[(row, base + 2 * nf + 1)] += mil * drv[l * fl + f];
-                            jm[(row, base + 2 * nf)] += mil * dv[f];
+                            jm[(row, base + 2 * nf)] += mil * dtv[l * fl + f];
                         }
                         for h in 1..=self.h {
                             let hf = h as f64;
@@ -414,6 +426,7 @@ pub fn galerkin<S: SecondOrderSystem>(
         a: u[..n].to_vec(),
         b,
         scratch,
+        table: basis_table(h, samples),
     };
     let (fl, p) = (sys.f(), sys.per());
     let nf = n * fl;
@@ -679,6 +692,7 @@ mod tests {
             a: ms.u[..n].to_vec(),
             b,
             scratch: ElementScratch::for_elements(model.nonlinear()),
+            table: basis_table(3, 32),
         };
         let nodes = 4;
         let (rho, _, d) = chebyshev(nodes, 0.5);

@@ -216,13 +216,11 @@ impl Expansion {
         if self.style != Style::NormalForm {
             return None;
         }
-        let (mut w, mut d, mut s) = (0.0, 0.0, 1.0);
-        for beta in self.normal_form() {
-            w += beta.im * s;
-            d -= beta.re * s;
-            s *= rho * rho;
+        if rho == 0.0 {
+            return Some((self.lambda.im, -self.lambda.re));
         }
-        Some((w, d))
+        let (w, _, d, _) = super::reduced_model::ReducedDynamics::polar(self, rho);
+        Some((w, d / rho))
     }
 
     /// The Fourier coefficients c_h (h = 0..=N) of DOF `dof`'s displacement over the orbit
