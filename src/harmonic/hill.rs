@@ -36,21 +36,24 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
     for i in 0..nd {
         a[(i, nd + i)] = 1.0;
     }
-    // Δ₂ = I⊗M is block diagonal: one n×n factorisation of M serves every harmonic block.
+    // Δ₂ = I⊗M is block diagonal: one n×n inverse of M serves every harmonic block, and each
+    // block row of −Δ₂⁻¹[Δ₀ Δ₁] is one product with it (not n(2H+1) solves per column).
     let mut lu = Lu::new(n);
     lu.factor(d2.as_ref().submatrix(0, 0, n, n));
-    let mut col = vec![0.0; n];
+    let mut minv = Mat::<f64>::identity(n, n);
+    for j in 0..n {
+        lu.solve_in_place(minv.col_as_slice_mut(j));
+    }
     for (src, off) in [(&d0, 0), (&d1, nd)] {
-        for j in 0..nd {
-            for blk in (0..nd).step_by(n) {
-                for i in 0..n {
-                    col[i] = -src[(blk + i, j)];
-                }
-                lu.solve_in_place(&mut col);
-                for i in 0..n {
-                    a[(nd + blk + i, off + j)] = col[i];
-                }
-            }
+        for blk in (0..nd).step_by(n) {
+            faer::linalg::matmul::matmul(
+                a.as_mut().submatrix_mut(nd + blk, off, n, nd),
+                faer::Accum::Replace,
+                minv.as_ref(),
+                src.as_ref().submatrix(blk, 0, n, nd),
+                -1.0,
+                faer::Par::Seq,
+            );
         }
     }
     let mut ev = eigenvalues(a.as_ref())?;

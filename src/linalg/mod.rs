@@ -3,6 +3,7 @@
 //! eigenvalues of a general real matrix; [`lanczos`]: the lowest modes of a sparse symmetric
 //! pencil (Craig–Bampton's fixed-interface modes, modal truncation).
 
+pub mod hessenberg;
 pub mod lanczos;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -146,14 +147,16 @@ impl Lu {
     }
 }
 
-/// Eigenvalues of a general real square matrix: nalgebra's real Schur form with an iteration
-/// cap (100 n QR sweeps), then faer's if that does not converge. nalgebra comes first because
-/// its iteration is bounded: faer 0.24's QR never returns on some exactly structured matrices
-/// (observed on the state matrix of an isotropic 20-element two-disk rotor at rest, 168 states;
-/// a 1e-13 perturbation or any speed > 0 avoids it), while nalgebra reports non-convergence.
+/// Eigenvalues of a general real square matrix: balanced, reduced to Hessenberg form and
+/// iterated by the Francis double-shift QR without vectors ([`hessenberg`]; EISPACK's `orthes`
+/// and `hqr`, about 3× less work than a Schur form with its vectors: on the Duffing FRF half
+/// the run was Hill's Schur forms). Should that not converge (30 n iterations), nalgebra's real
+/// Schur form with an iteration cap (100 n sweeps), then faer's. faer comes last because its
+/// QR in 0.24 never returns on some exactly structured matrices (observed on the state matrix
+/// of an isotropic 20-element two-disk rotor at rest, 168 states).
 ///
 /// `None` for a matrix with a NaN or infinite entry (faer's solver asserts on one, and the
-/// balancing would never end on an infinite row sum) and when the iteration does not converge.
+/// balancing would never end on an infinite row sum) and when no iteration converges.
 /// A matrix whose largest entry is beyond [`EIGEN_SCALE_LIMIT`] (or below its inverse) is first
 /// scaled by a power of two, exactly, so that the QR's norms and shifts cannot overflow, and the
 /// eigenvalues are scaled back (they may then overflow to infinity: callers check).
@@ -161,9 +164,23 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
     let n = a.nrows();
     let big = max_abs_finite(a)?;
     let scale = power_of_two_scale(big);
-    let mut m = nalgebra::DMatrix::from_fn(n, a.ncols(), |i, j| a[(i, j)] * scale);
     let back = |z: C64| C64::new(z.re / scale, z.im / scale);
-    balance(&mut m);
+    let balanced = || {
+        let mut m: Vec<f64> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .map(|(i, j)| a[(i, j)] * scale)
+            .collect();
+        balance(&mut m, n);
+        m
+    };
+    let mut m = balanced();
+    let mut work = Vec::new();
+    hessenberg::reduce_to_hessenberg(&mut m, n, &mut work);
+    let h = MatRef::from_column_major_slice(&m, n, n);
+    if let Some(ev) = hessenberg::hessenberg_qr(h, &mut work) {
+        return Some(ev.into_iter().map(back).collect());
+    }
+    let m = nalgebra::DMatrix::from_column_slice(n, n, &balanced());
     if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100 * n.max(1)) {
         let ev = schur.complex_eigenvalues();
         return Some(ev.iter().map(|z| back(C64::new(z.re, z.im))).collect());
@@ -248,9 +265,8 @@ pub fn complex_eigenvalues(a: MatRef<'_, C64>) -> Option<Vec<C64>> {
 /// (Parlett & Reinsch, *Balancing a matrix for calculation of eigenvalues and eigenvectors*,
 /// Numer. Math. 13, 1969; LAPACK's dgebal without the permutations): the QR algorithm's
 /// errors are relative to the balanced norm, which keeps the small eigenvalues of stiff FE
-/// models (penalty bearings) accurate.
-fn balance(m: &mut nalgebra::DMatrix<f64>) {
-    let n = m.nrows();
+/// models (penalty bearings) accurate. `m` is n×n, column-major.
+fn balance(m: &mut [f64], n: usize) {
     let mut done = false;
     while !done {
         done = true;
@@ -258,8 +274,8 @@ fn balance(m: &mut nalgebra::DMatrix<f64>) {
             let (mut c, mut r) = (0.0, 0.0);
             for j in 0..n {
                 if j != i {
-                    c += m[(j, i)].abs();
-                    r += m[(i, j)].abs();
+                    c += m[i * n + j].abs();
+                    r += m[j * n + i].abs();
                 }
             }
             if c == 0.0 || r == 0.0 {
@@ -281,8 +297,8 @@ fn balance(m: &mut nalgebra::DMatrix<f64>) {
             if (c2 + r2) < 0.95 * s {
                 done = false;
                 for j in 0..n {
-                    m[(i, j)] /= f;
-                    m[(j, i)] *= f;
+                    m[j * n + i] /= f;
+                    m[i * n + j] *= f;
                 }
             }
         }

@@ -19,8 +19,8 @@
 //! factorisation is extended (never restarted from scratch) until they have or the space is
 //! the whole state space.
 
-use super::hessenberg::{hessenberg_eigenvalues, HessInverse};
 use crate::fe::SparseMatrices;
+use crate::linalg::hessenberg::{hessenberg_eigenvalues, HessInverse};
 use crate::linalg::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;

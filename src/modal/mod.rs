@@ -8,7 +8,6 @@ pub mod campbell;
 pub mod critical_speeds;
 pub mod equilibrium;
 pub mod exact_timoshenko;
-pub mod hessenberg;
 pub mod hysteretic;
 pub mod hysteretic_rotor;
 // `modal::modal` is the analysis of the same name as the family; the layout is one file per concept.

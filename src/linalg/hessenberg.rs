@@ -1,10 +1,57 @@
-//! Eigenvalues and null vectors of a small upper Hessenberg matrix H — the Ritz problem of
-//! the shift-invert Arnoldi (`arnoldi.rs`): the Francis double-shift QR iteration on H itself
-//! (no reduction needed, no vectors), and inverse iteration on H − θI for the wanted
-//! eigenvectors only (O(m²) per solve).
+//! Upper Hessenberg matrices H: the reduction of a general matrix to H by Householder
+//! similarities, the Francis double-shift QR iteration on H (no vectors) for its eigenvalues —
+//! the eigenvalues of Hill matrices and state matrices ([`super::eigenvalues`]) and the Ritz
+//! problem of the shift-invert Arnoldi (`modal/arnoldi.rs`) — and inverse iteration on H − θI
+//! for the wanted eigenvectors only (O(m²) per solve).
 
 use crate::linalg::C64;
 use faer::MatRef;
+
+/// Reduces the n×n column-major `a` in place to upper Hessenberg form by Householder
+/// similarities P_k A P_k (Golub & Van Loan 2013, Alg. 7.4.2; the scaling of EISPACK's
+/// `orthes`), without accumulating them: 10n³/3 flops, the eigenvalues unchanged. Entries
+/// below the sub-diagonal are set to zero. `w` is scratch (n values).
+pub(crate) fn reduce_to_hessenberg(a: &mut [f64], n: usize, w: &mut Vec<f64>) {
+    debug_assert_eq!(a.len(), n * n);
+    w.clear();
+    w.resize(2 * n, 0.0);
+    let (u, au) = w.split_at_mut(n);
+    for k in 0..n.saturating_sub(2) {
+        let scale: f64 = a[k * n + k + 1..(k + 1) * n].iter().map(|x| x.abs()).sum();
+        if scale == 0.0 {
+            continue;
+        }
+        let mut h = 0.0;
+        for i in k + 1..n {
+            u[i] = a[k * n + i] / scale;
+            h += u[i] * u[i];
+        }
+        let g = if u[k + 1] >= 0.0 { -h.sqrt() } else { h.sqrt() };
+        // P = I − u uᵀ / h with h = ‖u‖²/2 after the update of u[k+1].
+        h -= u[k + 1] * g;
+        u[k + 1] -= g;
+        let uk = &u[k + 1..n];
+        // From the left on columns k+1.. (column k is set below).
+        for j in k + 1..n {
+            let col = &mut a[j * n + k + 1..(j + 1) * n];
+            let f = uk.iter().zip(col.iter()).map(|(x, y)| x * y).sum::<f64>() / h;
+            col.iter_mut().zip(uk).for_each(|(c, x)| *c -= f * x);
+        }
+        a[k * n + k + 1] = scale * g;
+        a[k * n + k + 2..(k + 1) * n].fill(0.0);
+        // From the right on every row: A ← A − (A u) uᵀ / h.
+        au.fill(0.0);
+        for (j, &x) in (k + 1..n).zip(uk) {
+            let col = &a[j * n..(j + 1) * n];
+            au.iter_mut().zip(col).for_each(|(s, c)| *s += c * x);
+        }
+        for (j, &x) in (k + 1..n).zip(uk) {
+            let f = x / h;
+            let col = &mut a[j * n..(j + 1) * n];
+            col.iter_mut().zip(au.iter()).for_each(|(c, s)| *c -= f * s);
+        }
+    }
+}
 
 /// Eigenvalues of a (small) upper Hessenberg matrix.
 pub(crate) fn hessenberg_eigenvalues(h: MatRef<'_, f64>) -> Option<Vec<C64>> {
@@ -274,24 +321,36 @@ pub fn hessenberg_qr(h: MatRef<'_, f64>, work: &mut Vec<f64>) -> Option<Vec<C64>
                 let (vx, vy, vz) = (p / s, q / s, r / s);
                 q /= p;
                 r /= p;
-                for j in k..=n_ {
-                    let mut pp = a[at(k, j)] + q * a[at(k + 1, j)];
-                    if k != n_ - 1 {
-                        pp += r * a[at(k + 2, j)];
-                        a[at(k + 2, j)] -= pp * vz;
+                // Rows k, k+1 (and k+2) over columns k..=n_, as slices (no index checks in
+                // the loop: this sweep is most of the work).
+                let (rk, rest) = a[k * m..].split_at_mut(m);
+                let (rk1, rest) = rest.split_at_mut(m);
+                let (rk, rk1) = (&mut rk[k..=n_], &mut rk1[k..=n_]);
+                if k != n_ - 1 {
+                    let rk2 = &mut rest[k..=n_];
+                    for ((x, y), z) in rk.iter_mut().zip(rk1.iter_mut()).zip(rk2.iter_mut()) {
+                        let pp = *x + q * *y + r * *z;
+                        *z -= pp * vz;
+                        *y -= pp * vy;
+                        *x -= pp * vx;
                     }
-                    a[at(k + 1, j)] -= pp * vy;
-                    a[at(k, j)] -= pp * vx;
+                } else {
+                    for (x, y) in rk.iter_mut().zip(rk1.iter_mut()) {
+                        let pp = *x + q * *y;
+                        *y -= pp * vy;
+                        *x -= pp * vx;
+                    }
                 }
                 let imax = if n_ < k + 3 { n_ } else { k + 3 };
                 for i in l..=imax {
-                    let mut pp = vx * a[at(i, k)] + vy * a[at(i, k + 1)];
+                    let row = &mut a[i * m + k..i * m + (k + 3).min(m)];
+                    let mut pp = vx * row[0] + vy * row[1];
                     if k != n_ - 1 {
-                        pp += vz * a[at(i, k + 2)];
-                        a[at(i, k + 2)] -= pp * r;
+                        pp += vz * row[2];
+                        row[2] -= pp * r;
                     }
-                    a[at(i, k + 1)] -= pp * q;
-                    a[at(i, k)] -= pp;
+                    row[1] -= pp * q;
+                    row[0] -= pp;
                 }
             }
         }
@@ -307,6 +366,22 @@ pub fn hessenberg_qr(h: MatRef<'_, f64>, work: &mut Vec<f64>) -> Option<Vec<C64>
 mod tests {
     use super::*;
     use faer::Mat;
+
+    /// The largest distance between `ours` and `theirs` matched greedily pair by pair.
+    fn mismatch(ours: &[C64], theirs: &[nalgebra::Complex<f64>]) -> f64 {
+        let mut used = vec![false; theirs.len()];
+        let mut worst = 0.0f64;
+        for z in ours {
+            let (best, d) = (0..theirs.len())
+                .filter(|&j| !used[j])
+                .map(|j| (j, (C64::new(theirs[j].re, theirs[j].im) - z).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("one left");
+            used[best] = true;
+            worst = worst.max(d);
+        }
+        worst
+    }
 
     /// Independent reference: nalgebra's Schur decomposition (Hessenberg reduction + QR with
     /// its own shifts) of the same matrices; eigenvalues matched pairwise to 1e-12 of ‖H‖ (both
@@ -335,16 +410,48 @@ mod tests {
             let scale = (0..m)
                 .flat_map(|i| (0..m).map(move |j| (i, j)))
                 .fold(0.0f64, |s, (i, j)| s.max(h[(i, j)].abs()));
-            let mut used = vec![false; m];
-            for z in &ours {
-                let (best, d) = (0..m)
-                    .filter(|&j| !used[j])
-                    .map(|j| (j, (C64::new(theirs[j].re, theirs[j].im) - z).norm()))
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .expect("one left");
-                used[best] = true;
-                assert!(d < 1e-12 * scale * m as f64, "m = {m}: {z:?} off by {d:e}");
+            let d = mismatch(&ours, theirs.as_slice());
+            assert!(d < 1e-12 * scale * m as f64, "m = {m}: off by {d:e}");
+        }
+    }
+
+    /// The reduction keeps the eigenvalues: general (full) matrices, reduced and iterated here,
+    /// against nalgebra's Schur form of the unreduced matrix (independent Hessenberg reduction
+    /// and shifts), matched pairwise to 1e-11 of max |A| · n; and the reduced matrix is upper
+    /// Hessenberg with an unchanged Frobenius norm (orthogonal similarity) to 1e-13.
+    #[test]
+    fn householder_reduction_keeps_the_eigenvalues() {
+        let mut work = Vec::new();
+        for (n, seed) in [
+            (1usize, 0.3f64),
+            (2, 1.1),
+            (3, 0.7),
+            (8, 2.0),
+            (30, 3.0),
+            (61, 4.0),
+        ] {
+            let a = Mat::from_fn(n, n, |i, j| ((i * 13 + j * 7) as f64 * 0.61 + seed).cos());
+            let mut m: Vec<f64> = (0..n)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .map(|(i, j)| a[(i, j)])
+                .collect();
+            let fro = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let before = fro(&m);
+            reduce_to_hessenberg(&mut m, n, &mut work);
+            assert!(
+                (fro(&m) - before).abs() < 1e-13 * before.max(1.0),
+                "n = {n}"
+            );
+            for j in 0..n {
+                for i in j + 2..n {
+                    assert_eq!(m[j * n + i], 0.0, "n = {n}: ({i}, {j})");
+                }
             }
+            let h = MatRef::from_column_major_slice(&m, n, n);
+            let ours = hessenberg_qr(h, &mut work).expect("converges");
+            let theirs = nalgebra::DMatrix::from_fn(n, n, |i, j| a[(i, j)]).complex_eigenvalues();
+            let d = mismatch(&ours, theirs.as_slice());
+            assert!(d < 1e-11 * n as f64, "n = {n}: off by {d:e}");
         }
     }
 }
