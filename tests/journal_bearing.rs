@@ -1167,8 +1167,11 @@ fn oil_whirl_cycles_by_shooting_match_autonomous_balance() {
     .unwrap();
     let mut u = common::hb_initial_state(&p.coefficients, 2, w);
     u.push(std::f64::consts::TAU / w);
+    // Steps to 1e-11 of the 1e-5 m orbit scale, 1e-16 absolute: the period (~1.6e-2 s) is
+    // resolved to ~3e-18, so a 1e-17 criterion (1e-12) stalls at round-off on some HB
+    // points (residual 7e-17 after 30 iterations at the point nearest 820 rad/s).
     let newton_opts = NewtonOptions {
-        tolerance: 1e-12,
+        tolerance: 1e-11,
         max_iterations: 30,
         scale: 1e-5,
     };

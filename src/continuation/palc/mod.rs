@@ -141,9 +141,12 @@ const ASYMPTOTE_TURN_DEG: f64 = 1.0;
 /// the range inside it.
 const START_NUDGE: f64 = 1e-9;
 
-/// Corrector iterations per step that the step control aims for (chord iterations are cheap:
-/// one residual and one solve each).
-const TARGET_ITERATIONS: f64 = 6.0;
+/// Corrector iterations per step that the step control aims for. Chord iterations are cheap
+/// (one residual and one solve each) next to what every accepted point costs (a Jacobian, the
+/// tangent's LU and, with stability, a Hill eigenproblem), so the target is set high: 8
+/// instead of 6 takes the Duffing FRF of `studies/duffing_frf.toml` from 211 to 145 steps and
+/// 26 % fewer instructions (callgrind), the contact FRF 4 % fewer, folds unchanged to 1e-9.
+const TARGET_ITERATIONS: f64 = 8.0;
 
 /// Test-function values at one point.
 #[derive(Clone, Debug)]
