@@ -1,6 +1,7 @@
 #![allow(clippy::needless_range_loop)]
 //! Benchmarks of the spine: the whole Duffing FRF (as `whirl run` solves it) and one
-//! continuation step on a 50-DOF cubic chain against one LU of its Jacobian; the invariant
+//! continuation step on a 50-DOF cubic chain against one LU of its Jacobian and its Hill
+//! stability at a point (shift-invert Arnoldi, and the dense QR it replaces); the invariant
 //! manifold of the damped 2-DOF benchmark's in-phase mode, asymptotic (order 7) and Galerkin
 //! (H = 9, 12 amplitudes).
 
@@ -118,6 +119,42 @@ fn chain_step(c: &mut Criterion) {
     });
 }
 
+/// Hill stability of a point of the 50-DOF chain's branch (H = 5, 551 unknowns): shift-invert
+/// Arnoldi (what the continuation uses at this size) against the dense QR of the 1100 × 1100
+/// companion matrix.
+fn chain_hill(c: &mut Criterion) {
+    whirl::linalg::init_single_threaded();
+    let opts = HarmonicOptions {
+        harmonics: 5,
+        ..Default::default()
+    };
+    let copts = ContinuationOptions {
+        stability: false,
+        ..Default::default()
+    };
+    let curve = continue_response(
+        chain(50),
+        &opts,
+        &copts,
+        ParamId::omega(),
+        0.05,
+        0.3,
+        0.0,
+        49,
+        &mut Silent,
+    );
+    let end = curve.points.last().expect("a branch");
+    let (x, w) = (end.coefficients.clone(), end.parameter);
+    let mut hb = HarmonicBalance::new(chain(50), &opts, ParamId::omega(), 0.0);
+    assert!(hb.hill_by_arnoldi());
+    c.bench_function("chain50_H5_hill_arnoldi", |b| {
+        b.iter(|| black_box(hb.floquet_multipliers(black_box(&x), w)))
+    });
+    c.bench_function("chain50_H5_hill_dense", |b| {
+        b.iter(|| black_box(whirl::harmonic::hill::floquet_multipliers(&mut hb, &x, w)))
+    });
+}
+
 /// The damped 2-DOF benchmark of studies/two_dof_manifold.toml.
 fn benchmark() -> MechanicalModel {
     let mat = |r: [[f64; 2]; 2]| faer::Mat::from_fn(2, 2, |i, j| r[i][j]);
@@ -160,6 +197,6 @@ criterion_group! {
 criterion_group! {
     name = manifolds;
     config = Criterion::default().sample_size(10);
-    targets = invariant_manifold
+    targets = invariant_manifold, chain_hill
 }
 criterion_main!(benches, manifolds);

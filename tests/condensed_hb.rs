@@ -156,10 +156,11 @@ fn condensed_balance_equals_the_full_one() {
 }
 
 /// Reference: the dense Hill eigenvalues (the companion matrix of all 2n(2H+1) = 392 states,
-/// QR) on the partial-rub orbit at 83.5 rad/s, H = 3. Krylov must find every exponent of the
-/// strip |Im λ| ≤ w/2 within |λ − σ| ≤ 0.6w, and those right of σ within w, to 1e-9 w (both
-/// are backward stable on the same matrix pencil), and each exponent it reports (it may
-/// keep converged ones beyond 0.6w) must be a dense one.
+/// QR) on the partial-rub orbit at 83.5 rad/s, H = 3. Krylov — on the condensed balance and
+/// on the full one's dense matrices — must find every exponent of the strip |Im λ| ≤ w/2
+/// within |λ − σ| ≤ 0.6w, and those right of σ within w, to 1e-9 w (both are backward stable
+/// on the same matrix pencil), and each exponent it reports (it may keep converged ones
+/// beyond 0.6w) must be a dense one.
 #[test]
 fn krylov_hill_finds_the_dense_exponents() {
     let m = two_disk_rub();
@@ -170,6 +171,9 @@ fn krylov_hill_finds_the_dense_exponents() {
     let mut hc = hb_at(&m, 3, true, p);
     let xc = condensed_state(&x, n, hc.nonlinear_dofs());
     let krylov = hill_krylov::floquet_exponents(&mut hc, &xc, p).unwrap();
+    // The full balance's own Arnoldi (dense Δ's, one LU of Q(σ) at 196 unknowns).
+    let full_krylov =
+        hill_krylov::floquet_exponents_full(&mut hb_at(&m, 3, false, p), &x, p).expect("converges");
     let w = p;
     let sigma = C64::new(-0.02 * w, 0.0);
     let wanted: Vec<C64> = dense
@@ -180,9 +184,11 @@ fn krylov_hill_finds_the_dense_exponents() {
             d <= 0.6 * w || (l.re > sigma.re && d <= w)
         })
         .collect();
-    println!("dense {wanted:?}\nkrylov {krylov:?}");
-    // The result says which method gave its stability.
-    for (condense, method) in [(true, "hill_krylov"), (false, "hill_dense")] {
+    println!("dense {wanted:?}\nkrylov {krylov:?}\nfull krylov {full_krylov:?}");
+    // The result says which method gave its stability: Arnoldi on both, the full balance's
+    // companion order 2n(2H+1) = 392 being above DENSE_HILL_MAX.
+    assert!(2 * n * 7 > hill_krylov::DENSE_HILL_MAX);
+    for (condense, method) in [(true, "hill_krylov"), (false, "hill_krylov")] {
         let c = continue_in_speed(
             m.clone(),
             &options(3, condense),
@@ -197,11 +203,7 @@ fn krylov_hill_finds_the_dense_exponents() {
         // Its cost: the dense companion matrix's order 2n(2H+1), or the mean Krylov
         // dimension (at least the 8 strip exponents kept here, well below the dense order).
         let order = c.stability_order.expect("stability was computed");
-        if condense {
-            assert!((8.0..200.0).contains(&order), "Krylov dimension {order}");
-        } else {
-            assert_eq!(order, (2 * n * 7) as f64);
-        }
+        assert!((8.0..200.0).contains(&order), "Krylov dimension {order}");
     }
     assert!(wanted.len() >= 6);
     let nearest = |l: &C64, set: &[C64]| {
@@ -213,12 +215,16 @@ fn krylov_hill_finds_the_dense_exponents() {
         let d = nearest(l, &krylov);
         assert!(d < 1e-9 * w, "{l}: nearest Krylov exponent {d:e} away");
     }
-    for k in &krylov {
+    for k in krylov.iter().chain(&full_krylov) {
         let d = nearest(k, &dense);
         assert!(
             d < 1e-9 * w,
             "Krylov {k}: nearest dense exponent {d:e} away"
         );
+    }
+    for l in &wanted {
+        let d = nearest(l, &full_krylov);
+        assert!(d < 1e-9 * w, "{l}: nearest full-Krylov exponent {d:e} away");
     }
 }
 

@@ -177,6 +177,8 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     pub(super) stability_orders: (usize, usize),
     /// The DOFs whose coefficients a reported state holds (`None`: every DOF).
     pub(super) report: Option<Vec<usize>>,
+    /// Krylov dimension the last Arnoldi Hill solve of a full balance needed (0: none yet).
+    pub(super) hill_krylov: usize,
 }
 
 impl<S: SecondOrderSystem> HarmonicBalance<S> {
@@ -275,6 +277,7 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
             nl_pos: nl_dofs.clone(),
             condensation: None,
             stability_orders: (0, 0),
+            hill_krylov: 0,
             report: None,
             nl_dofs,
             fft,
@@ -336,6 +339,12 @@ impl<S: SecondOrderSystem> HarmonicBalance<S> {
                 .param_of(&self.handle)
                 .unwrap_or(self.omega / order);
         self
+    }
+
+    /// Whether Hill stability goes by shift-invert Arnoldi (condensed, or a companion order
+    /// 2n(2H+1) above [`super::hill_krylov::DENSE_HILL_MAX`]) rather than a dense QR.
+    pub fn hill_by_arnoldi(&self) -> bool {
+        self.condensation.is_some() || 2 * self.dim() > super::hill_krylov::DENSE_HILL_MAX
     }
 
     /// The mean order of the stability eigenproblems solved so far (`None`: none).
@@ -820,7 +829,7 @@ impl<S: SecondOrderSystem> Residual for HarmonicBalance<S> {
     }
 
     fn floquet_multipliers(&mut self, x: &[f64], p: f64) -> Option<Vec<crate::linalg::C64>> {
-        if self.condensation.is_some() {
+        if self.hill_by_arnoldi() {
             return super::hill_krylov::floquet_multipliers(self, x, p);
         }
         self.stability_orders.0 += 2 * self.n * (2 * self.h + 1);

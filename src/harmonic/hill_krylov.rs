@@ -17,6 +17,11 @@
 //! anyway, fall outside. Arnoldi grows until those have converged and one value beyond
 //! 0.6w has too, and the next point starts at the dimension this one needed (Saad 2011,
 //! *Numerical Methods for Large Eigenvalue Problems*, §6.2 and §7.1).
+//!
+//! A full balance too large for the dense Hill eigenproblem ([`DENSE_HILL_MAX`]) takes the
+//! same iteration on Hill's dense matrices ([`floquet_exponents_full`]): Q(σ) factorised once
+//! (an LU of the balance's size, n(2H+1)), each application one solve and products with Δ₁
+//! and Δ₂, instead of the QR of the 2n(2H+1) companion matrix (~10 (2n(2H+1))³ flops).
 
 use super::balance::HarmonicBalance;
 use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
@@ -48,13 +53,26 @@ const RADIUS: f64 = 1.0;
 /// Residual tolerance of the value that proves nothing nearer σ is still to emerge.
 const PROOF: f64 = 1e-7;
 
-/// Floquet multipliers μ = exp(λT) of a condensed HB solution, T = 2π/w.
+/// Largest companion order 2n(2H+1) whose eigenvalues a full balance takes densely (QR);
+/// above it, shift-invert Arnoldi. Measured on cubic chains (H = 5, 2026-12-25): at order 110
+/// the dense QR takes 1.6 ms and Arnoldi 0.28 ms, at 440 330 ms and 4.9 ms, at 1100 5.0 s
+/// and 58 ms, every strip exponent found by both. Arnoldi is quicker even on the Duffing
+/// oscillator (order 30: 38 µs against 55 µs), but below this order the dense QR costs little
+/// and returns every exponent of the strip however far from σ (Arnoldi only those within w).
+pub const DENSE_HILL_MAX: usize = 100;
+
+/// Floquet multipliers μ = exp(λT) by shift-invert Arnoldi, T = 2π/w: on the condensed
+/// balance when there is one, else on the full balance's dense Hill matrices.
 pub fn floquet_multipliers<S: SecondOrderSystem>(
     hb: &mut HarmonicBalance<S>,
     x: &[f64],
     p: f64,
 ) -> Option<Vec<C64>> {
-    let ev = floquet_exponents(hb, x, p)?;
+    let ev = if hb.condensation.is_some() {
+        floquet_exponents(hb, x, p)?
+    } else {
+        floquet_exponents_full(hb, x, p)?
+    };
     Some(super::hill::multipliers(ev, hb.base_frequency(p)))
 }
 
@@ -86,6 +104,84 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
     }
     hb.condensation = Some(cond);
     out
+}
+
+/// Floquet exponents λ [1/s] of the full HB solution `x` at `p` in the strip |Im λ| ≤ w/2
+/// and the disc |λ − σ| ≤ w, by decreasing real part, from Hill's matrices Δ₀, Δ₁, Δ₂
+/// ([`HarmonicBalance::hill_matrices`]); `None` for non-finite matrices, a singular Q(σ) or
+/// no convergence.
+pub fn floquet_exponents_full<S: SecondOrderSystem>(
+    hb: &mut HarmonicBalance<S>,
+    x: &[f64],
+    p: f64,
+) -> Option<Vec<C64>> {
+    let (d0, d1, d2) = hb.hill_matrices(x, p);
+    let nd = d0.nrows();
+    let w = hb.base_frequency(p);
+    let sigma = SHIFT * w;
+    let q = Mat::from_fn(nd, nd, |i, j| {
+        d0[(i, j)] + sigma * d1[(i, j)] + sigma * sigma * d2[(i, j)]
+    });
+    let finite = |m: &Mat<f64>| (0..nd).all(|j| (0..nd).all(|i| m[(i, j)].is_finite()));
+    if !(finite(&q) && finite(&d1) && finite(&d2)) {
+        return None;
+    }
+    let mut lu = Lu::new(nd);
+    lu.factor(q.as_ref());
+    if lu.pivot_ratio() == 0.0 {
+        return None;
+    }
+    let mut op = DenseHill {
+        d1,
+        d2,
+        lu,
+        w,
+        sigma,
+        tmp: vec![0.0; nd],
+    };
+    let (mut size, mut used) = (hb.hill_krylov, 0);
+    let out = arnoldi(&mut op, 2 * nd, sigma, w, &mut size, &mut used);
+    hb.hill_krylov = size;
+    if out.is_some() {
+        hb.stability_orders.0 += used;
+        hb.stability_orders.1 += 1;
+    }
+    out
+}
+
+/// (A − σI)⁻¹ of Hill's companion form on the scaled state (u, v / w), from the dense Δ₁, Δ₂
+/// and the LU of Q(σ).
+struct DenseHill {
+    d1: Mat<f64>,
+    d2: Mat<f64>,
+    lu: Lu,
+    w: f64,
+    sigma: f64,
+    tmp: Vec<f64>,
+}
+
+impl Operator for DenseHill {
+    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
+        let nd = self.tmp.len();
+        let (a, b) = x.split_at(nd);
+        let (u, v) = y.split_at_mut(nd);
+        // u = Q(σ)⁻¹ (−Δ₂ (w b + σ a) − Δ₁ a), b unscaled being w b.
+        for i in 0..nd {
+            self.tmp[i] = self.w * b[i] + self.sigma * a[i];
+        }
+        u.iter_mut().for_each(|z| *z = 0.0);
+        for j in 0..nd {
+            let (t, aj) = (self.tmp[j], a[j]);
+            let (c2, c1) = (self.d2.col_as_slice(j), self.d1.col_as_slice(j));
+            for i in 0..nd {
+                u[i] -= c2[i] * t + c1[i] * aj;
+            }
+        }
+        self.lu.solve_in_place(u);
+        for i in 0..nd {
+            v[i] = (a[i] + self.sigma * u[i]) / self.w;
+        }
+    }
 }
 
 fn exponents<S: SecondOrderSystem>(
@@ -136,7 +232,20 @@ fn exponents<S: SecondOrderSystem>(
         rest: vec![C64::new(0.0, 0.0); (h + 1) * cond.drop.len()],
         db: vec![C64::new(0.0, 0.0); cond.drop.len()],
     };
-    let dim = 2 * big;
+    arnoldi(&mut op, 2 * big, sigma, w, krylov_size, used)
+}
+
+/// Shift-invert Arnoldi on `op` = (A − σI)⁻¹ of dimension `dim` until the strip's exponents
+/// have settled ([`settled`]); `krylov_size` carries the dimension from point to point and
+/// `used` reports this point's.
+fn arnoldi(
+    op: &mut impl Operator,
+    dim: usize,
+    sigma: f64,
+    w: f64,
+    krylov_size: &mut usize,
+    used: &mut usize,
+) -> Option<Vec<C64>> {
     let cap = dim.min(MAX_KRYLOV);
     // Neighbouring points settle at about the same size: start at the last one's, one step
     // smaller when that settled at once (so the size follows the need down as well as up).
@@ -153,7 +262,7 @@ fn exponents<S: SecondOrderSystem>(
         .collect();
     krylov.set_start(&q0);
     loop {
-        if !krylov.extend(&mut op, size) {
+        if !krylov.extend(op, size) {
             return None;
         }
         let (theta, mut test) = krylov.ritz_values()?;

@@ -87,7 +87,7 @@ pub struct ResponseCurve {
     /// Work counters.
     pub stats: Stats,
     /// How the stability was computed: `hill_dense` (the companion matrix's QR),
-    /// `hill_krylov` (shift-invert Arnoldi on a condensed balance), `monodromy` (shooting);
+    /// `hill_krylov` (shift-invert Arnoldi: condensed balances and large full ones), `monodromy` (shooting);
     /// absent without stability.
     #[serde(default)]
     pub stability_method: Option<String>,
@@ -291,7 +291,7 @@ pub fn continue_balance<S: SecondOrderSystem>(
     }
     let stability = opts.stability;
     let branch = Palc::new(&mut *hb, opts, from, to, &param.0, observer).run(u0);
-    let method = if hb.is_condensed() {
+    let method = if hb.hill_by_arnoldi() {
         "hill_krylov"
     } else {
         "hill_dense"
