@@ -85,7 +85,7 @@ fn a_second_run_into_a_busy_folder_is_refused() {
 
 /// A rerun that cannot put one analysis's files in place (its SVG is now a folder): exit 1,
 /// that analysis is `write_failed` with no files listed and its earlier files untouched, the
-/// other analysis is written, summary.json still lists both, and no temporary is left.
+/// other analyses are written, summary.json still lists all three, and no temporary is left.
 #[test]
 fn a_failed_write_keeps_finished_results_and_leaves_no_temporary() {
     let tmp = tempfile::tempdir().unwrap();
@@ -101,12 +101,13 @@ fn a_failed_write_keeps_finished_results_and_leaves_no_temporary() {
     assert!(err.contains("frf.svg"), "{err}");
     let s = summary(&out);
     let a = s["analyses"].as_array().unwrap();
-    assert_eq!(a.len(), 2);
+    assert_eq!(a.len(), 3);
     assert_eq!(a[0]["name"], "frf");
     assert_eq!(a[0]["status"], "write_failed");
     assert_eq!(a[0]["files"].as_array().unwrap().len(), 0);
     assert!(a[0]["error"].as_str().unwrap().contains("frf.svg"));
     assert_eq!(a[1]["status"], "success");
+    assert_eq!(a[2]["status"], "success");
     // The whole group is held back: the CSV of the failed analysis is the earlier one.
     assert_eq!(
         std::fs::read_to_string(out.join("frf.csv")).unwrap(),
@@ -138,7 +139,7 @@ fn only_keeps_the_other_entries() {
         .iter()
         .map(|a| a["name"].as_str().unwrap().to_string())
         .collect();
-    assert_eq!(names, ["frf", "force_sweep"]);
+    assert_eq!(names, ["frf", "force_sweep", "frf_shooting"]);
 }
 
 /// A dangling link or a file given as `--out` is bad input with its own message (exit 2; it

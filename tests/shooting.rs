@@ -533,3 +533,55 @@ fn neimark_sacker_and_quasi_periodicity() {
     }
     assert!(gaps[0] < gaps[1]);
 }
+
+/// The bundled `studies/duffing_frf.toml` by shooting (`frf_shooting`, rtol 1e-9) against
+/// its HB curve at H = 15 (folds converged in H to < 1e-10, tests/harmonic_balance.rs):
+/// both folds to 1e-8 rad/s (measured 1.6e-9 on the upper one: the integrator's rtol times
+/// the fold's sensitivity; AUTO-07p's collocation, NTST = 20, is 3e-9 off there). The
+/// metric's scale from the linear response keeps the branch to a few hundred steps (it took
+/// 762 at the start state's size); the step count is a resolution check, not a timing.
+#[test]
+fn bundled_duffing_frf_by_shooting_has_the_hb_folds() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/duffing_frf.toml");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args(["run", study, "--only", "frf_shooting", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(status.status.code(), Some(0), "{status:?}");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("frf_shooting.json")).unwrap(),
+    )
+    .unwrap();
+    let folds: Vec<f64> = json["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "fold")
+        .map(|e| e["parameter"].as_f64().unwrap())
+        .collect();
+    let hb = continue_response(
+        duffing(1.0, 0.05, 1.0, 0.5, 0.2),
+        &HarmonicOptions {
+            harmonics: 15,
+            ..Default::default()
+        },
+        &ContinuationOptions::default(),
+        ParamId::omega(),
+        0.5,
+        2.5,
+        0.0,
+        0,
+        &mut Silent,
+    );
+    let hb_folds: Vec<f64> = hb.events.iter().map(|e| e.parameter).collect();
+    let steps = json["stats"]["steps"].as_u64().unwrap();
+    println!("shooting folds {folds:?}, HB {hb_folds:?}, {steps} steps");
+    assert_eq!(folds.len(), 2);
+    assert_eq!(hb_folds.len(), 2);
+    for (a, b) in folds.iter().zip(&hb_folds) {
+        assert!((a - b).abs() < 1e-8, "{a} vs {b}");
+    }
+    assert!(steps < 300, "{steps} steps");
+}

@@ -305,7 +305,7 @@ pub fn continue_balance<S: SecondOrderSystem>(
 
 /// A response scale for the arclength metric: the largest linear response over a coarse
 /// sweep of the range (so the resonance peak, not the start, sets the scale).
-fn response_scale<S: SecondOrderSystem>(
+pub(crate) fn response_scale<S: SecondOrderSystem>(
     hb: &mut HarmonicBalance<S>,
     from: f64,
     to: f64,

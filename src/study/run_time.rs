@@ -626,6 +626,43 @@ impl Observer for ShootingStream<'_> {
     }
 }
 
+/// The arclength metric's response scale of a forced shooting branch when none is given: for
+/// a matrix model, harmonic balance's estimate from the linear response over the range
+/// ([`crate::harmonic::response::response_scale`], H = 1) times max(1, ω) at the range's
+/// middle (the state holds velocities too). The settled start state's size alone makes the
+/// metric as small as the response is there: the Duffing FRF of `studies/duffing_frf.toml`
+/// by shooting took 762 steps at the 0.26 m of ω = 0.5 rad/s, 135 with this scale (the folds
+/// unchanged to 1e-10). Other models keep the start state's size (0: PALC's default).
+fn shooting_scale(d: &Dynamics, param: &ParamId, range: [f64; 2], u0: &[f64]) -> f64 {
+    let Dynamics::Matrix(ss) = d else {
+        return 0.0;
+    };
+    let opts = crate::harmonic::HarmonicOptions {
+        harmonics: 1,
+        ..Default::default()
+    };
+    let omega = ss.omega();
+    let mut hb = crate::harmonic::response::response_balance(
+        ss.system().clone(),
+        &opts,
+        param.clone(),
+        omega,
+    );
+    let guess = hb.linear_guess(range[0]);
+    let scale = crate::harmonic::response::response_scale(&mut hb, range[0], range[1], &guess);
+    let w = if param.is_omega() {
+        0.5 * (range[0] + range[1])
+    } else {
+        omega
+    };
+    let scale = scale * w.abs().max(1.0);
+    if scale.is_finite() {
+        scale.max(crate::linalg::norm_inf(u0))
+    } else {
+        0.0
+    }
+}
+
 fn shooting(
     model: &Model,
     name: &str,
@@ -688,11 +725,15 @@ fn shooting(
     match guess {
         Err(status) => curve.status = status,
         Ok(u0) => {
+            let mut copts = s.continuation.clone();
+            if copts.state_scale == 0.0 {
+                copts.state_scale = shooting_scale(&d, &param, s.range, &u0);
+            }
             let mut sh = Shooting::forced(d, param.clone(), s.subharmonic, sopts)
                 .expect("validated: forced model, known parameter");
             let branch = Palc::new(
                 &mut sh,
-                s.continuation.clone(),
+                copts,
                 s.range[0],
                 s.range[1],
                 &s.parameter,

@@ -4,7 +4,8 @@ continuing the forced Duffing oscillator of studies/duffing_frf.toml in omega ov
 with its folds (duf.f90, c.duf: NTST = 20, NCOL = 4, Newton tolerances 1e-10, the coarsest
 settings that locate both folds to 1e-8; with AUTO's default 1e-7 the upper fold is 8e-4 off),
 against `whirl run studies/duffing_frf.toml --only frf` (H = 7, Hill stability at every point,
-located folds, CSV, JSON, SVG, PNG). Runs alternate; wall times by perf_counter around each
+located folds, CSV, JSON, SVG, PNG) and `--only frf_shooting` (the same curve by shooting,
+rtol 1e-9, monodromy stability). Runs alternate; wall times by perf_counter around each
 process; medians. AUTO compiles duf.f90 on its first run, which is not timed.
 
 Usage, from the repository root after `cargo build --release`:
@@ -19,9 +20,10 @@ work = tempfile.mkdtemp()
 for f in ("duf.f90", "c.duf", "duf.auto"):
     shutil.copy(os.path.join(here, f), work)
 auto = ["auto-07p", "duf.auto"]
-whirl = [os.path.join(root, "target", "release", "whirl"), "run",
-         os.path.join(root, "studies", "duffing_frf.toml"), "--only", "frf",
-         "--out", os.path.join(work, "out")]
+def whirl(analysis):
+    return [os.path.join(root, "target", "release", "whirl"), "run",
+            os.path.join(root, "studies", "duffing_frf.toml"), "--only", analysis,
+            "--out", os.path.join(work, analysis)]
 first = subprocess.run(auto, cwd=work, capture_output=True, text=True, check=True).stdout
 auto_folds = [float(l.split("=")[1]) for l in first.splitlines() if l.startswith("fold omega")]
 
@@ -32,13 +34,24 @@ def timed(cmd):
     return time.perf_counter() - t0
 
 
-ta, tw = [], []
+ta, tw, ts = [], [], []
 for _ in range(runs):
     ta.append(timed(auto))
-    tw.append(timed(whirl))
-a, w = statistics.median(ta), statistics.median(tw)
-events = json.load(open(os.path.join(work, "out", "frf.json")))["events"]
-print(f"AUTO-07p folds {auto_folds}")
-print(f"whirl    folds {[round(e['parameter'], 10) for e in events]}")
-print(f"AUTO-07p {a * 1e3:.1f} ms, whirl {w * 1e3:.1f} ms (medians of {runs}): ratio {a / w:.1f}")
+    tw.append(timed(whirl("frf")))
+    ts.append(timed(whirl("frf_shooting")))
+a, w, sh = (statistics.median(t) for t in (ta, tw, ts))
+
+
+def folds(name):
+    events = json.load(open(os.path.join(work, name, name + ".json")))["events"]
+    return [round(e["parameter"], 10) for e in events]
+
+
+print(f"AUTO-07p       folds {auto_folds}")
+print(f"whirl HB       folds {folds('frf')}")
+print(f"whirl shooting folds {folds('frf_shooting')}")
+print(f"medians of {runs}: AUTO-07p {a * 1e3:.1f} ms, whirl HB {w * 1e3:.1f} ms "
+      f"(ratio {a / w:.1f}), whirl shooting {sh * 1e3:.1f} ms (ratio {a / sh:.2f})")
+print(f"fastest: AUTO-07p {min(ta) * 1e3:.1f} ms, whirl HB {min(tw) * 1e3:.1f} ms, "
+      f"whirl shooting {min(ts) * 1e3:.1f} ms")
 shutil.rmtree(work)
