@@ -4,6 +4,7 @@
 //! prediction of a Lyapunov exponent.
 
 mod common;
+mod support;
 
 use whirl::continuation::newton::{self, NewtonOptions};
 use whirl::continuation::{ContinuationOptions, EventKind, Palc};
@@ -544,23 +545,8 @@ fn neimark_sacker_and_quasi_periodicity() {
 fn bundled_duffing_frf_by_shooting_has_the_hb_folds() {
     let dir = tempfile::tempdir().unwrap();
     let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/duffing_frf.toml");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
-        .args(["run", study, "--only", "frf_shooting", "--out"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert_eq!(status.status.code(), Some(0), "{status:?}");
-    let json: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("frf_shooting.json")).unwrap(),
-    )
-    .unwrap();
-    let folds: Vec<f64> = json["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|e| e["kind"] == "fold")
-        .map(|e| e["parameter"].as_f64().unwrap())
-        .collect();
+    let json = support::run_only(study, "frf_shooting", dir.path());
+    let folds = support::event_parameters(&json, "fold");
     let hb = continue_response(
         duffing(1.0, 0.05, 1.0, 0.5, 0.2),
         &HarmonicOptions {
