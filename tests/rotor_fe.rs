@@ -990,7 +990,7 @@ fn dense_modes_of_an_isotropic_rotor_at_rest_return() {
 /// (‖T(λ)φ‖ ≤ 1e-9 ‖T(λ)‖ ‖φ‖). With an anisotropic bearing nothing is added.
 #[test]
 fn arnoldi_gets_both_copies_of_double_eigenvalues_at_rest() {
-    use whirl::modal::arnoldi::ArnoldiOptions;
+    use whirl::linalg::arnoldi::ArnoldiOptions;
     use whirl::modal::modal::{arnoldi_modes_with, dense_eigenpairs, mac};
     let at_zero = ArnoldiOptions {
         shift: Some(0.0),

@@ -26,8 +26,8 @@
 use super::balance::HarmonicBalance;
 use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
 use super::linear::Linear;
+use crate::linalg::arnoldi::{Krylov, Operator, RitzTest};
 use crate::linalg::{Columns, Lu, C64};
-use crate::modal::arnoldi::{Krylov, Operator, RitzTest};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
 

@@ -1,7 +1,7 @@
 //! Upper Hessenberg matrices H: the reduction of a general matrix to H by Householder
 //! similarities, the Francis double-shift QR iteration on H (no vectors) for its eigenvalues —
 //! the eigenvalues of Hill matrices and state matrices ([`super::eigenvalues`]) and the Ritz
-//! problem of the shift-invert Arnoldi (`modal/arnoldi.rs`) — and inverse iteration on H − θI
+//! problem of the shift-invert Arnoldi ([`super::arnoldi`]) — and inverse iteration on H − θI
 //! for the wanted eigenvectors only (O(m²) per solve).
 
 use crate::linalg::C64;

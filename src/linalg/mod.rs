@@ -1,8 +1,12 @@
-//! The few dense kernels whirl uses, on faer: a reusable LU with partial pivoting (factor once,
+//! The linear algebra whirl shares, on faer: a reusable LU with partial pivoting (factor once,
 //! solve many right-hand sides, sign of the determinant for bifurcation tests) and the
-//! eigenvalues of a general real matrix; [`lanczos`]: the lowest modes of a sparse symmetric
-//! pencil (Craig–Bampton's fixed-interface modes, modal truncation).
+//! eigenvalues of a general real matrix ([`hessenberg`]: the reduction and the Francis QR);
+//! [`arnoldi`]: shift-invert Arnoldi behind an `Operator` trait (the sparse state form's
+//! eigenvalues nearest a shift, and the Hill operators of `harmonic::hill_krylov`);
+//! [`lanczos`]: the lowest modes of a sparse symmetric pencil (Craig–Bampton's fixed-interface
+//! modes, modal truncation).
 
+pub mod arnoldi;
 pub mod hessenberg;
 pub mod lanczos;
 

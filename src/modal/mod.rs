@@ -2,7 +2,6 @@
 //! speeds, stability (log decrement, threshold speed) and unbalance response; the exact
 //! rotating Timoshenko shaft the finite elements are checked against.
 
-pub mod arnoldi;
 pub mod axisymmetry;
 pub mod campbell;
 pub mod critical_speeds;

@@ -249,8 +249,10 @@ fn spectrum_of(
     dense: impl FnOnce() -> Result<Spectrum, ModalError>,
 ) -> Result<Spectrum, ModalError> {
     if 2 * n > DENSE_LIMIT {
-        let options = super::arnoldi::ArnoldiOptions::for_count(count);
-        if let Some(ev) = super::arnoldi::eigenvalues_nearest_zero(&sparse(), count, &options) {
+        let options = crate::linalg::arnoldi::ArnoldiOptions::for_count(count);
+        if let Some(ev) =
+            crate::linalg::arnoldi::eigenvalues_nearest_zero(&sparse(), count, &options)
+        {
             return Ok(Spectrum::Lowest(ev));
         }
         if 2 * n > DENSE_FALLBACK_LIMIT {
@@ -434,14 +436,14 @@ pub(crate) fn pencil_null_vector(
 }
 
 /// The `count` eigenpairs (λ, displacement part of the eigenvector) with Im λ > 0 nearest
-/// zero, by shift-invert Arnoldi ([`super::arnoldi::eigenpairs`]: a small negative real
+/// zero, by shift-invert Arnoldi ([`crate::linalg::arnoldi::eigenpairs`]: a small negative real
 /// shift, a sparse LU of K + σC + σ²M, the Krylov space extended until every wanted Ritz pair
 /// has a residual below 1e-10 |θ|); `None` if it never does.
 pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>> {
     arnoldi_modes_with(
         rotor,
         count,
-        &super::arnoldi::ArnoldiOptions::for_count(count),
+        &crate::linalg::arnoldi::ArnoldiOptions::for_count(count),
     )
 }
 
@@ -450,10 +452,10 @@ pub fn arnoldi_modes(rotor: &Rotor, count: usize) -> Option<Vec<(C64, Vec<C64>)>
 pub fn arnoldi_modes_with(
     rotor: &Rotor,
     count: usize,
-    options: &super::arnoldi::ArnoldiOptions,
+    options: &crate::linalg::arnoldi::ArnoldiOptions,
 ) -> Option<Vec<(C64, Vec<C64>)>> {
     let a = rotor.sparse_matrices_at(rotor.speed());
-    let pairs = super::arnoldi::eigenpairs(&a, count, options)?.pairs;
+    let pairs = crate::linalg::arnoldi::eigenpairs(&a, count, options)?.pairs;
     Some(super::axisymmetry::complete_doubles(
         rotor, &a, pairs, count,
     ))
