@@ -626,17 +626,25 @@ impl Observer for ShootingStream<'_> {
     }
 }
 
+/// Largest matrix model whose shooting metric is scaled by the linear response estimate.
+const SCALE_ESTIMATE_DOFS: usize = 200;
+
 /// The arclength metric's response scale of a forced shooting branch when none is given: for
 /// a matrix model, harmonic balance's estimate from the linear response over the range
 /// ([`crate::harmonic::response::response_scale`], H = 1) times max(1, ω) at the range's
 /// middle (the state holds velocities too). The settled start state's size alone makes the
 /// metric as small as the response is there: the Duffing FRF of `studies/duffing_frf.toml`
 /// by shooting took 762 steps at the 0.26 m of ω = 0.5 rad/s, 135 with this scale (the folds
-/// unchanged to 1e-10). Other models keep the start state's size (0: PALC's default).
+/// unchanged to 1e-10). Other models, and matrix models above [`SCALE_ESTIMATE_DOFS`] (whose
+/// uncondensed estimate would be dense LUs of 3n unknowns), keep the start state's size (0:
+/// PALC's default).
 fn shooting_scale(d: &Dynamics, param: &ParamId, range: [f64; 2], u0: &[f64]) -> f64 {
     let Dynamics::Matrix(ss) = d else {
         return 0.0;
     };
+    if ss.ndof() > SCALE_ESTIMATE_DOFS {
+        return 0.0;
+    }
     let opts = crate::harmonic::HarmonicOptions {
         harmonics: 1,
         ..Default::default()
