@@ -153,11 +153,12 @@ impl Lu {
 
 /// Eigenvalues of a general real square matrix: balanced, reduced to Hessenberg form and
 /// iterated by the Francis double-shift QR without vectors ([`hessenberg`]; EISPACK's `orthes`
-/// and `hqr`, about 3× less work than a Schur form with its vectors: on the Duffing FRF half
-/// the run was Hill's Schur forms). Should that not converge (30 n iterations), nalgebra's real
-/// Schur form with an iteration cap (100 n sweeps), then faer's. faer comes last because its
-/// QR in 0.24 never returns on some exactly structured matrices (observed on the state matrix
-/// of an isotropic 20-element two-disk rotor at rest, 168 states).
+/// and `hqr`: no Schur vectors; on the Duffing FRF's 30 × 30 Hill matrices about a quarter less
+/// time than nalgebra's Schur form with its vectors). Should that not converge (30 n
+/// iterations), nalgebra's real Schur form with an iteration cap (100 n sweeps), then faer's.
+/// faer comes last because its QR in 0.24 never returns on some exactly structured matrices
+/// (observed on the state matrix of an isotropic 20-element two-disk rotor at rest, 168
+/// states).
 ///
 /// `None` for a matrix with a NaN or infinite entry (faer's solver asserts on one, and the
 /// balancing would never end on an infinite row sum) and when no iteration converges.
