@@ -177,7 +177,8 @@ pub struct HarmonicBalance<S: SecondOrderSystem> {
     pub(super) stability_orders: (usize, usize),
     /// The DOFs whose coefficients a reported state holds (`None`: every DOF).
     pub(super) report: Option<Vec<usize>>,
-    /// Krylov dimension the last Arnoldi Hill solve of a full balance needed (0: none yet).
+    /// The Krylov dimension Hill's Arnoldi last settled at (condensed or full; 0: none yet),
+    /// where the next point's starts.
     pub(super) hill_krylov: usize,
 }
 

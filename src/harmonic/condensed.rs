@@ -164,9 +164,6 @@ pub(crate) struct Condensation {
     /// The retained and the eliminated DOFs.
     pub dofs: Split,
     levels: Vec<Level>,
-    /// The Krylov dimension Hill's Arnoldi last settled at (0: none yet), where the next
-    /// point's starts.
-    pub krylov: usize,
 }
 
 /// Retained DOFs a and eliminated DOFs b.
@@ -250,7 +247,6 @@ impl Condensation {
                 sparse,
             },
             levels: Vec::new(),
-            krylov: 0,
         }
     }
 

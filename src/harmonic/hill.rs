@@ -9,7 +9,7 @@
 //! 338:510). The Floquet multipliers are μ = exp(λ T) with T = 2π/w, the base period.
 
 use super::balance::HarmonicBalance;
-use crate::linalg::{eigenvalues, Lu, C64};
+use crate::linalg::{all_finite, eigenvalues, Lu, C64};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
 
@@ -24,9 +24,7 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
     let (d0, d1, d2) = hb.hill_matrices(x, p);
     // A NaN or infinite Hill matrix (an overflowing model or state) has no exponents; the
     // companion matrix's own check in `eigenvalues` covers overflow in the M⁻¹ products.
-    let finite =
-        |m: &Mat<f64>| (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()));
-    if !(finite(&d0) && finite(&d1) && finite(&d2)) {
+    if ![&d0, &d1, &d2].iter().all(|m| all_finite(m.as_ref())) {
         return None;
     }
     let nd = d0.nrows();

@@ -27,7 +27,7 @@ use super::balance::HarmonicBalance;
 use super::condensed::{add_complex_at, complex_at, Condensation, Level, Split};
 use super::linear::Linear;
 use crate::linalg::arnoldi::{Krylov, Operator, RitzTest};
-use crate::linalg::{Columns, Lu, C64};
+use crate::linalg::{all_finite, Columns, Lu, C64};
 use crate::system::SecondOrderSystem;
 use faer::Mat;
 
@@ -86,7 +86,7 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
 ) -> Option<Vec<C64>> {
     let (j0, j1) = hb.element_hill_blocks(x, p);
     let mut cond = hb.condensation.take()?;
-    let mut krylov_size = cond.krylov;
+    let mut krylov_size = hb.hill_krylov;
     let mut used = 0;
     let out = exponents(
         hb,
@@ -97,12 +97,8 @@ pub fn floquet_exponents<S: SecondOrderSystem>(
         &mut krylov_size,
         &mut used,
     );
-    cond.krylov = krylov_size;
-    if out.is_some() {
-        hb.stability_orders.0 += used;
-        hb.stability_orders.1 += 1;
-    }
     hb.condensation = Some(cond);
+    record(hb, krylov_size, out.is_some().then_some(used));
     out
 }
 
@@ -122,8 +118,7 @@ pub fn floquet_exponents_full<S: SecondOrderSystem>(
     let q = Mat::from_fn(nd, nd, |i, j| {
         d0[(i, j)] + sigma * d1[(i, j)] + sigma * sigma * d2[(i, j)]
     });
-    let finite = |m: &Mat<f64>| (0..nd).all(|j| (0..nd).all(|i| m[(i, j)].is_finite()));
-    if !(finite(&q) && finite(&d1) && finite(&d2)) {
+    if ![&q, &d1, &d2].iter().all(|m| all_finite(m.as_ref())) {
         return None;
     }
     let mut lu = Lu::new(nd);
@@ -141,12 +136,18 @@ pub fn floquet_exponents_full<S: SecondOrderSystem>(
     };
     let (mut size, mut used) = (hb.hill_krylov, 0);
     let out = arnoldi(&mut op, 2 * nd, sigma, w, &mut size, &mut used);
+    record(hb, size, out.is_some().then_some(used));
+    out
+}
+
+/// Keeps the Krylov dimension the next point starts at and counts a settled solve's
+/// dimension in the balance's stability cost.
+fn record<S: SecondOrderSystem>(hb: &mut HarmonicBalance<S>, size: usize, used: Option<usize>) {
     hb.hill_krylov = size;
-    if out.is_some() {
+    if let Some(used) = used {
         hb.stability_orders.0 += used;
         hb.stability_orders.1 += 1;
     }
-    out
 }
 
 /// (A − σI)⁻¹ of Hill's companion form on the scaled state (u, v / w), from the dense Δ₁, Δ₂

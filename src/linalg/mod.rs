@@ -199,6 +199,11 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Option<Vec<C64>> {
 /// 2^500 ≈ 3e150, far from any physical model's entries and from overflow in squares.
 pub const EIGEN_SCALE_LIMIT: f64 = 3.273390607896142e150;
 
+/// Whether every entry of `a` is finite.
+pub fn all_finite(a: MatRef<'_, f64>) -> bool {
+    max_abs_finite(a).is_some()
+}
+
 /// The largest |entry| of `a`, `None` if an entry is NaN or infinite.
 fn max_abs_finite<T: AbsLike>(a: MatRef<'_, T>) -> Option<f64> {
     let mut big = 0.0f64;

@@ -634,7 +634,7 @@ const SCALE_ESTIMATE_DOFS: usize = 200;
 /// ([`crate::harmonic::response::response_scale`], H = 1) times max(1, ω) at the range's
 /// middle (the state holds velocities too). The settled start state's size alone makes the
 /// metric as small as the response is there: the Duffing FRF of `studies/duffing_frf.toml`
-/// by shooting took 762 steps at the 0.26 m of ω = 0.5 rad/s, 135 with this scale (the folds
+/// by shooting took 762 steps at the 0.26 m of ω = 0.5 rad/s, 128 with this scale (the folds
 /// unchanged to 1e-10). Other models, and matrix models above [`SCALE_ESTIMATE_DOFS`] (whose
 /// uncondensed estimate would be dense LUs of 3n unknowns), keep the start state's size (0:
 /// PALC's default).
