@@ -340,6 +340,38 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         self.branch
     }
 
+    /// The scale of the unknowns u in use (their units).
+    pub fn state_scale(&self) -> f64 {
+        self.scale[0]
+    }
+
+    /// Sets the scale of the unknowns u to `su` between steps, for families whose size
+    /// changes by decades (NNM backbones from 1e-2 to 1e2): the corrector's tolerance and the
+    /// metric stay relative to the solution's size. The base tangent is renormalised in the
+    /// new metric and its bordered system refactorised; the step, in scaled arclength, is
+    /// kept (the reported arclength changes units at this point).
+    pub fn rescale(&mut self, su: f64) {
+        let n = self.n;
+        if !(su.is_finite() && su > 0.0) || self.base.is_none() {
+            return;
+        }
+        for i in 0..n {
+            self.scale[i] = su;
+            self.w[i] = 1.0 / (su * su);
+        }
+        let Some(mut base) = self.base.take() else {
+            return;
+        };
+        let norm = self.inner(&base.t, &base.t).sqrt();
+        if norm.is_finite() && norm > 0.0 {
+            base.t.iter_mut().for_each(|x| *x /= norm);
+        }
+        self.factor_bordered(Which::New, &base.y, &base.t);
+        std::mem::swap(&mut self.lu_base, &mut self.lu_new);
+        self.curvature = None;
+        self.base = Some(base);
+    }
+
     fn finish(&mut self, status: Status) -> StepOutcome {
         self.branch.status = status.clone();
         StepOutcome::Done(status)
@@ -434,6 +466,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         let max_it = self.opts.max_iterations;
         let mut last = f64::INFINITY;
         let mut full = self.r.prefers_newton();
+        let mut growing = false;
         for it in 0..max_it {
             self.r.residual_into(&y[..n], y[n], &mut self.g[..n]);
             self.branch.stats.residuals += 1;
@@ -466,6 +499,13 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             {
                 return Some((y, it + 1));
             }
+            // Full Newton that grows its step twice running diverges (Deuflhard 2004, §3.1.3:
+            // θ ≥ 1): the step is rejected now rather than after max_iterations evaluations,
+            // each dearer than the last for a shooting residual on an orbit that blows up.
+            if full && it >= 2 && theta > 1.0 && growing {
+                return None;
+            }
+            growing = full && it >= 1 && theta > 1.0;
             // Chord too slow (contraction worse than 1/2) or diverging: switch to full Newton.
             if !full && it >= 1 && step > 0.5 * last {
                 full = true;
