@@ -316,8 +316,11 @@ fn benchmark_backbones_agree_with_hb_at_the_expansion_order() {
         samples: 64,
         ..Default::default()
     };
+    // HB converged far below the order-5 error at A = 0.03 (~2e-12 on mode 2): the
+    // corrector's tolerance is relative to the orbit's size.
     let opts = ContinuationOptions {
         step_max: 0.02,
+        tolerance: 1e-13,
         ..Default::default()
     };
     for mode in [1, 2] {

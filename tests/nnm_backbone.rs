@@ -230,7 +230,9 @@ fn two_dof_nnm_study_writes_periodic_orbits() {
             .collect();
         let (first, last) = (&rows[0], rows.last().unwrap());
         assert!((first[0] / 1e-4 - 1.0).abs() < 1e-3, "first E {}", first[0]);
-        assert!(last[0] >= 10.0 && last[0] < 11.0, "last E {}", last[0]);
+        // The family stops at its first orbit past 10 J.
+        let before = &rows[rows.len() - 2];
+        assert!(last[0] >= 10.0 && before[0] < 10.0, "last E {}", last[0]);
         assert!((first[1] / w_lin - 1.0).abs() < 1e-4);
         assert!(rows
             .windows(2)
@@ -362,9 +364,9 @@ fn duffing_backbone_by_shooting_is_the_elliptic_closed_form() {
 /// methods that share only the model): both families of both modes to 10 J, the shooting
 /// family's frequency at each HB point's energy (cubic Lagrange interpolation in E over the
 /// four nearest shooting points) equal to the HB frequency to 1e-6 relative, and every orbit
-/// stable by both. Measured: 1.0e-9 on the out-of-phase family, 2.5e-7 on the in-phase one,
-/// whose shooting points lie 0.1–0.3 J apart at 1–4 J; the gap does not move from H = 9 to
-/// H = 15, so it is the interpolation's, not the balance's truncation.
+/// stable by both. Measured: 7.3e-9 out of phase, 8.2e-9 in phase (steps of at most 2 % of
+/// the orbit's size for shooting, 10 % for HB; with steps of 20 % the interpolation's gap
+/// was 2.5e-7, not the balance's truncation, which did not move it from H = 9 to H = 15).
 #[test]
 fn two_dof_backbones_by_hb_and_by_shooting_agree() {
     let model = kerschen();
@@ -374,12 +376,12 @@ fn two_dof_backbones_by_hb_and_by_shooting_agree() {
         energy: 10.0,
     };
     let opts = ContinuationOptions {
-        step_max: 1.0,
+        step_max: 0.1,
         ..Default::default()
     };
     // The shooting family sampled 5× finer, so that interpolating it costs ~1e-10.
     let dense = ContinuationOptions {
-        step_max: 0.2,
+        step_max: 0.02,
         ..Default::default()
     };
     let hb = HarmonicOptions {
@@ -459,4 +461,118 @@ fn shooting_backbone_takes_the_integrator_keys() {
     };
     let o = b.shooting().unwrap();
     assert_eq!((o.integrator.rtol, o.integrator.atol), (1e-7, 1e-13));
+}
+
+/// studies/two_dof_nnm_tongue.toml: the in-phase family continued to 10⁴ J enters the 3:1
+/// internal-resonance tongue of Kerschen et al. (2009, §3.2) and leaves it.
+/// - HB (H = 21) against shooting (no truncation, an independent method): every fold and
+///   branch point that shooting locates is one of HB's, at the same ω to 1e-7 relative
+///   (measured 1.3e-8 at the tongue's fold, the H = 21 truncation: 1.4079618 rad/s), and the
+///   tongue's top energy agrees to 1e-4 (a sampled maximum: measured 3e-5).
+/// - The tip is the 3:1 resonance with the out-of-phase family S11−: the lowest-energy orbit
+///   of the tongue (ω_s) has the energy of the S11− orbit of frequency 3ω_s, that family
+///   continued separately by HB up to exactly 3ω_s (PALC lands on the bound), to 1e-3
+///   (measured 7.8e-6; the tip is a sampled minimum whose neighbours lie ~1 J, 4e-3, above
+///   it, so the bound is the sampling's).
+/// - Past the tip both methods leave the tongue and go on along S11+ to 10⁴ J, and the JSONs
+///   replot with their events.
+#[test]
+fn in_phase_family_enters_and_leaves_the_three_to_one_tongue() {
+    let file = format!(
+        "{}/studies/two_dof_nnm_tongue.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let (code, err) = support::run(std::path::Path::new(&file), &out);
+    assert_eq!(code, Some(0), "{err}");
+    let events = |name: &str| -> Vec<(String, f64)> {
+        let j = support::read_json(&out.join(format!("{name}.json")));
+        j["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| {
+                assert!(e["located"].as_bool().unwrap());
+                (
+                    e["kind"].as_str().unwrap().to_string(),
+                    e["frequency"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (hb, sh) = (events("in_phase"), events("in_phase_shooting"));
+    assert!(sh.iter().any(|e| e.0 == "fold"), "{sh:?}");
+    for (kind, w) in &sh {
+        let gap = hb
+            .iter()
+            .filter(|e| &e.0 == kind)
+            .map(|e| (e.1 / w - 1.0).abs())
+            .fold(f64::INFINITY, f64::min);
+        println!("{kind} at {w:.10} rad/s: HB within {gap:.1e}");
+        assert!(gap < 1e-7, "{kind} at {w}: {hb:?}");
+    }
+    // (energy, frequency) of each orbit; the tongue's top, its tip, and what follows.
+    let rows = |name: &str| -> Vec<(f64, f64)> {
+        std::fs::read_to_string(out.join(format!("{name}.csv")))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let mut v = l.split(',').map(|x| x.parse::<f64>().unwrap());
+                (v.next().unwrap(), v.next().unwrap())
+            })
+            .collect()
+    };
+    let tongue = |r: &[(f64, f64)]| {
+        let top = (0..r.len())
+            .filter(|&i| r[i].1 > 1.40)
+            .max_by(|&a, &b| r[a].0.total_cmp(&r[b].0))
+            .unwrap();
+        let tip = (top..r.len())
+            .min_by(|&a, &b| r[a].0.total_cmp(&r[b].0))
+            .unwrap();
+        let beyond = r[tip..].iter().map(|p| p.0).fold(0.0, f64::max);
+        (r[top], r[tip], beyond)
+    };
+    let (top_hb, tip_hb, beyond_hb) = tongue(&rows("in_phase"));
+    let (top_sh, _, beyond_sh) = tongue(&rows("in_phase_shooting"));
+    println!("top {top_hb:?} (HB) {top_sh:?} (shooting); tip {tip_hb:?}");
+    assert!((top_hb.0 / top_sh.0 - 1.0).abs() < 1e-4);
+    assert!(top_hb.0 > 4000.0 && tip_hb.0 < 0.1 * top_hb.0);
+    assert!(
+        beyond_hb >= 1e4 && beyond_sh >= 1e4,
+        "{beyond_hb} {beyond_sh}"
+    );
+    let s11 = backbone(
+        &kerschen(),
+        &HarmonicOptions {
+            harmonics: 9,
+            ..Default::default()
+        },
+        &ContinuationOptions {
+            step_max: 0.3,
+            ..Default::default()
+        },
+        2,
+        |j| ParamId(format!("damping[{j}][{j}]")),
+        &BackboneRange {
+            start_energy: 1e-4,
+            frequency: Some((1.0, 3.0 * tip_hb.1)),
+            energy: f64::INFINITY,
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    let last = s11.points.last().unwrap();
+    assert!((last.frequency / (3.0 * tip_hb.1) - 1.0).abs() < 1e-12);
+    let gap = tip_hb.0 / last.energy - 1.0;
+    println!(
+        "tip {:.4} J, S11- at 3ω {:.4} J: {gap:.1e}",
+        tip_hb.0, last.energy
+    );
+    assert!(gap.abs() < 1e-3);
+    for name in ["in_phase", "in_phase_shooting", "out_of_phase"] {
+        support::assert_replots(&out.join(format!("{name}.json")));
+    }
 }

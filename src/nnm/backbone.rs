@@ -2,9 +2,11 @@
 //! Signal Process.* 23, 170–194; Peeters et al. 2009, same issue, 195–216): the free periodic
 //! orbits of an undamped, unforced model M q̈ + K q + f(q) = 0 form, near each linear mode j,
 //! a one-parameter family whose frequency ω varies with the energy E. Harmonic balance with
-//! ω an unknown and a phase condition (the sine coefficient of the first harmonic of one DOF
-//! vanishes) leaves the family's Jacobian singular along the family itself; the unfolding of
-//! Muñoz-Almaraz, Freire, Galán, Doedel & Vanderbauwhede (2003, *Physica D* 181, 1–38) adds a
+//! ω an unknown and a phase condition (the velocity of one DOF vanishes at t = 0,
+//! Σ k s_k,ⱼ = 0, as in shooting; unlike s₁,ⱼ = 0 it still fixes the phase of an orbit without
+//! a first harmonic, the thrice-traversed orbit at the tip of a 3:1 tongue) leaves the
+//! family's Jacobian singular along the family itself; the unfolding of Muñoz-Almaraz,
+//! Freire, Galán, Doedel & Vanderbauwhede (2003, *Physica D* 181, 1–38) adds a
 //! damping term ε·(a damping parameter of the model) as an unknown: the energy it would
 //! dissipate over a period, ε ∮ q̇ᵀ D q̇ dt, must vanish on a periodic orbit, so ε = 0 on
 //! every solution and the extended system is regular. The family is then continued in ω by
@@ -83,8 +85,44 @@ pub struct Backbone {
     pub phase_dof: usize,
     /// Orbits in the order they were continued.
     pub points: Vec<BackbonePoint>,
+    /// Special points of the family, located (each is also one of `points`): folds in ω
+    /// (the turns of an internal-resonance tongue) and branch points (where the family
+    /// loses or regains stability through +1 and another family crosses it).
+    #[serde(default)]
+    pub events: Vec<BackboneEvent>,
     /// How the continuation ended.
     pub status: Status,
+}
+
+/// A special point of a backbone.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BackboneEvent {
+    /// `fold` or `branch_point` (the continuation's event kinds).
+    pub kind: String,
+    /// Index of the orbit in [`Backbone::points`].
+    pub point: usize,
+    /// ω [rad/s] at the event.
+    pub frequency: f64,
+    /// Energy [J] at the event.
+    #[serde(deserialize_with = "crate::nan_json::f64")]
+    pub energy: f64,
+    /// Whether it was located to the event tolerance (else only bracketed).
+    pub located: bool,
+}
+
+/// The events of a continued family, with each point's energy.
+pub(super) fn events(branch: &crate::continuation::Branch, energies: &[f64]) -> Vec<BackboneEvent> {
+    branch
+        .events
+        .iter()
+        .map(|e| BackboneEvent {
+            kind: e.kind.name().into(),
+            point: e.point,
+            frequency: e.parameter,
+            energy: energies.get(e.point).copied().unwrap_or(f64::NAN),
+            located: e.located,
+        })
+        .collect()
 }
 
 /// Layout version of [`Backbone`].
@@ -97,10 +135,11 @@ fn harmonic_balance() -> String {
     HARMONIC_BALANCE.into()
 }
 
-/// HB with x = [u, ε·scale] at the parameter ω: [R(u; ω, ε); s₁,ⱼ] = 0.
+/// HB with x = [u, ε·scale] at the parameter ω: [R(u; ω, ε); Σ k s_k,ⱼ] = 0.
 struct Family<S: SecondOrderSystem> {
     hb: HarmonicBalance<S>,
-    phase: usize,
+    /// q̇ⱼ(0)/ω = Σ k s_k,ⱼ as (index of s_k,ⱼ, k).
+    phase: Vec<(usize, f64)>,
     eps_scale: f64,
     scratch: Vec<f64>,
 }
@@ -121,7 +160,7 @@ impl<S: SecondOrderSystem> Residual for Family<S> {
         self.hb.omega = w;
         let e = self.eps(x);
         self.hb.residual_into(&x[..nd], e, &mut out[..nd]);
-        out[nd] = x[self.phase];
+        out[nd] = self.phase.iter().map(|&(i, k)| k * x[i]).sum();
     }
 
     fn jacobian_into(&mut self, x: &[f64], w: f64, mut jac: MatMut<'_, f64>) {
@@ -139,7 +178,9 @@ impl<S: SecondOrderSystem> Residual for Family<S> {
         for j in 0..=nd {
             jac[(nd, j)] = 0.0;
         }
-        jac[(nd, self.phase)] = 1.0;
+        for &(i, k) in &self.phase {
+            jac[(nd, i)] = k;
+        }
     }
 
     /// ∂/∂ω by central differences (the balance's own ω derivative is not exposed here).
@@ -325,7 +366,11 @@ pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     state: impl Fn(&[f64], f64) -> (Vec<f64>, Vec<f64>),
 ) -> (crate::continuation::Branch, Vec<f64>) {
     let mut opts = opts.clone();
-    if opts.state_scale == 0.0 {
+    // Unless given, the scale follows the orbit's size (within a factor of 2), so that the
+    // corrector's tolerance stays relative: a fixed start amplitude would ask 1e-14 relative
+    // of orbits 10⁴ times larger, which the 3:1 tongue's end cannot give.
+    let adapt = opts.state_scale == 0.0;
+    if adapt {
         opts.state_scale = begin.a;
     }
     let w0 = begin.w0;
@@ -350,6 +395,17 @@ pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
         }
         if let StepOutcome::Done(_) = outcome {
             break;
+        }
+        if adapt {
+            let size = palc
+                .branch
+                .points
+                .last()
+                .map_or(0.0, |p| crate::linalg::norm_inf(&p.state));
+            let ratio = size / palc.state_scale();
+            if !(0.5..=2.0).contains(&ratio) {
+                palc.rescale(size.max(begin.a));
+            }
         }
         outcome = palc.step();
     }
@@ -379,9 +435,9 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     };
     let hb = HarmonicBalance::new(model.clone(), &hb_opts, begin.unfolding.clone(), w0);
     let nd = hb.dim();
-    let phase = hb
-        .unknown_index(2, j)
-        .expect("the sine of the first harmonic");
+    let phase: Vec<(usize, f64)> = (1..=hb.harmonics())
+        .filter_map(|k| hb.unknown_index(2 * k, j).map(|i| (i, k as f64)))
+        .collect();
     let amp_index = hb
         .unknown_index(1, j)
         .expect("the cosine of the first harmonic");
@@ -434,6 +490,7 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
         mode,
         linear_frequency: w0,
         phase_dof: j,
+        events: events(&branch, &energies),
         points,
         status: branch.status,
     })

@@ -8,5 +8,7 @@ pub mod manifold;
 pub mod reduced_model;
 pub mod shooting;
 
-pub use backbone::{backbone, Backbone, BackboneError, BackbonePoint, BackboneRange};
+pub use backbone::{
+    backbone, Backbone, BackboneError, BackboneEvent, BackbonePoint, BackboneRange,
+};
 pub use shooting::backbone_by_shooting;

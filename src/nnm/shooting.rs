@@ -162,6 +162,7 @@ pub fn backbone_by_shooting<S: SecondOrderSystem + Clone>(
         mode,
         linear_frequency: w0,
         phase_dof: j,
+        events: super::backbone::events(&branch, &energies),
         points,
         status: branch.status,
     })

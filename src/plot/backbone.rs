@@ -1,5 +1,5 @@
 //! The frequency–energy plot of an NNM backbone (Kerschen et al. 2009): ω against log₁₀ E,
-//! stable orbits solid, unstable ones dashed.
+//! stable orbits solid, unstable ones dashed, the family's folds and branch points marked.
 
 use super::style::{self, Figure, Frame, OrMessage};
 use super::PlotError;
@@ -96,7 +96,15 @@ impl Figure for BackboneFigure<'_> {
                 labels.push(label.into());
             }
         }
-        let lines: Vec<Vec<(f64, f64)>> = runs.into_iter().map(|r| r.1).collect();
+        let groups = super::response::events_by_kind(
+            b.events
+                .iter()
+                .filter(|e| e.energy > 0.0)
+                .map(|e| (e.kind.as_str(), e.energy.log10(), e.frequency)),
+        );
+        super::response::draw_events(&mut chart, &groups, &mut labels)?;
+        let mut lines: Vec<Vec<(f64, f64)>> = runs.into_iter().map(|r| r.1).collect();
+        lines.extend(groups.iter().flat_map(|g| g.1.iter().map(|&p| vec![p])));
         style::legend(&mut chart, &lines, &labels)
     }
 }

@@ -86,7 +86,7 @@ fn runs(curve: &ResponseCurve) -> (Vec<Run>, Vec<(f64, f64)>) {
 }
 
 /// Finite event positions grouped by kind, in marker order.
-fn events_by_kind<'k>(
+pub(super) fn events_by_kind<'k>(
     events: impl Iterator<Item = (&'k str, f64, f64)>,
 ) -> Vec<(String, Vec<(f64, f64)>)> {
     let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
@@ -112,7 +112,7 @@ fn ranges(data: &[(f64, f64)]) -> ((f64, f64), (f64, f64)) {
 }
 
 /// Draws event markers, one labelled series per kind; appends their legend labels.
-fn draw_events<'a, DB: DrawingBackend + 'a>(
+pub(super) fn draw_events<'a, DB: DrawingBackend + 'a>(
     chart: &mut style::Chart<'a, DB>,
     groups: &[(String, Vec<(f64, f64)>)],
     labels: &mut Vec<String>,

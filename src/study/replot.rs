@@ -503,6 +503,14 @@ impl Consistent for crate::nnm::Backbone {
                 ));
             }
         }
+        for (i, e) in self.events.iter().enumerate() {
+            if e.point >= self.points.len() {
+                return Err(at(
+                    &format!("events[{i}].point"),
+                    format!("expected an orbit index below {}", self.points.len()),
+                ));
+            }
+        }
         Ok(())
     }
 }

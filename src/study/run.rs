@@ -391,6 +391,7 @@ fn run_backbone(
         .unwrap_or(0.0),
         phase_dof: 0,
         points: Vec::new(),
+        events: Vec::new(),
         status: Status::StartFailed { residual: None },
     });
     let names: Vec<String> = model
@@ -421,7 +422,17 @@ fn run_backbone(
     out.write("csv", csv.as_bytes())?;
     out.json(&bb)?;
     out.render(|p| crate::plot::backbone(&bb, p))?;
-    Ok((bb.status, Vec::new()))
+    let events = bb
+        .events
+        .iter()
+        .map(|e| SummaryEvent {
+            kind: e.kind.clone(),
+            parameter: e.frequency,
+            amplitude: e.energy,
+            omega: None,
+        })
+        .collect();
+    Ok((bb.status, events))
 }
 
 fn entry(
