@@ -297,6 +297,18 @@ fn bad_backbones_are_located_errors() {
         ("mode = 1", "mode = 1\nenergies = 2", "energies", "energies"),
         (
             "mode = 1",
+            "mode = 1\nbranch_point = 0",
+            "branch_point",
+            "expected the number of a branch point",
+        ),
+        (
+            "mode = 1",
+            "mode = 1\nbranch_point = 1\nmethod = \"shooting\"",
+            "branch_point",
+            "branch switching runs on the harmonic balance",
+        ),
+        (
+            "mode = 1",
             "mode = 1\nmethod = \"collocation\"",
             "method",
             "expected `harmonic_balance` or `shooting`",
@@ -572,7 +584,80 @@ fn in_phase_family_enters_and_leaves_the_three_to_one_tongue() {
         tip_hb.0, last.energy
     );
     assert!(gap.abs() < 1e-3);
-    for name in ["in_phase", "in_phase_shooting", "out_of_phase"] {
+    for name in [
+        "in_phase",
+        "in_phase_shooting",
+        "out_of_phase",
+        "in_phase_branch_point_1",
+    ] {
         support::assert_replots(&out.join(format!("{name}.json")));
     }
+    switched_family_is_a_new_family_of_periodic_orbits(&out);
+}
+
+/// The family switched onto at S11+'s first branch point (`in_phase_branch_point_1` of the
+/// tongue study, Seydel's orthogonal null direction): it starts at that branch point (ω to
+/// 1e-9 of the located event), its orbits are periodic orbits of the equations of motion
+/// (each initial state integrated by Dormand–Prince over 2π/ω returns within 1e-6 of its
+/// size; measured 1.4e-8, the H = 21 truncation), and they are not S11+'s: mass 1 moves at the
+/// instant mass 2 turns (|v0_0| up to 6 m/s, 0 to rounding on every S11+ orbit up to the
+/// branch point).
+fn switched_family_is_a_new_family_of_periodic_orbits(out: &std::path::Path) {
+    let primary = support::read_json(&out.join("in_phase.json"));
+    let bp = primary["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "branch_point")
+        .unwrap()["frequency"]
+        .as_f64()
+        .unwrap();
+    let csv = std::fs::read_to_string(out.join("in_phase_branch_point_1.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 20, "{} orbits", rows.len());
+    assert!(
+        (rows[0][1] / bp - 1.0).abs() < 1e-9,
+        "{} vs {bp}",
+        rows[0][1]
+    );
+    let moving = rows.iter().map(|r| r[6].abs()).fold(0.0, f64::max);
+    assert!(moving > 1.0, "{moving}");
+    let on_s11 = std::fs::read_to_string(out.join("in_phase.csv")).unwrap();
+    let s11: Vec<Vec<f64>> = on_s11
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .take_while(|v: &Vec<f64>| v[1] <= bp)
+        .collect();
+    assert!(s11.len() > 20 && s11.iter().all(|v| v[6].abs() < 1e-12 * v[4].abs().max(1.0)));
+    let mut worst = 0.0f64;
+    for r in rows.iter().step_by(rows.len() / 8) {
+        worst = worst.max(return_gap(&r[4..8], r[1]));
+    }
+    println!(
+        "switched family: {} orbits, worst return gap {worst:.1e}",
+        rows.len()
+    );
+    assert!(worst < 1e-6, "{worst:e}");
+}
+
+/// A branch point the family does not reach (S11+ to 10 J has none) is a status, exit 1,
+/// with the reason on stderr and the files written.
+#[test]
+fn missing_branch_point_is_a_status() {
+    let file = format!("{}/studies/two_dof_nnm.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(file).unwrap();
+    let study = text[..text.find("[[analysis]]\nname = \"out_of_phase\"").unwrap()]
+        .replace("mode = 1", "mode = 1\nbranch_point = 2");
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("bp.toml");
+    std::fs::write(&path, study).unwrap();
+    let (code, err) = support::run(&path, &tmp.path().join("out"));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("no located branch point"), "{err}");
+    assert!(tmp.path().join("out/in_phase.json").exists());
 }

@@ -41,6 +41,17 @@ pub enum BackboneError {
     /// motion).
     #[error("no periodic orbit found near the linear mode at amplitude {0:e}")]
     NoStart(f64),
+    /// The family has fewer located branch points than asked for.
+    #[error("{}", match found {
+        0 => format!("the family has no located branch point in its range, found branch_point = {asked}"),
+        _ => format!("expected a branch point between 1 and {found} of the family, found {asked}"),
+    })]
+    NoBranchPoint {
+        /// Branch point asked for (1-based).
+        asked: usize,
+        /// Branch points the family has.
+        found: usize,
+    },
 }
 
 /// One orbit of a backbone.
@@ -79,6 +90,10 @@ pub struct Backbone {
     pub harmonics: usize,
     /// The linear mode it starts from (1-based) and its natural frequency [rad/s].
     pub mode: usize,
+    /// For a family switched onto at a branch point of mode `mode`'s: that point's number
+    /// (1-based, among the branch points of [`Backbone::events`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_branch_point: Option<usize>,
     /// Natural frequency of the linear mode [rad/s].
     pub linear_frequency: f64,
     /// The DOF of the phase condition (the mode's largest entry).
@@ -145,6 +160,29 @@ struct Family<S: SecondOrderSystem> {
 }
 
 impl<S: SecondOrderSystem> Family<S> {
+    /// The balance of `model` (never condensed) at the linear frequency, with the phase
+    /// condition on the start's phase DOF and its unfolding.
+    fn new(model: &S, hb_opts: &HarmonicOptions, begin: &Start) -> Self
+    where
+        S: Clone,
+    {
+        let hb_opts = HarmonicOptions {
+            condense: Some(false),
+            ..hb_opts.clone()
+        };
+        let hb = HarmonicBalance::new(model.clone(), &hb_opts, begin.unfolding.clone(), begin.w0);
+        let nd = hb.dim();
+        let phase: Vec<(usize, f64)> = (1..=hb.harmonics())
+            .filter_map(|k| hb.unknown_index(2 * k, begin.j).map(|i| (i, k as f64)))
+            .collect();
+        Family {
+            hb,
+            phase,
+            eps_scale: begin.eps_scale,
+            scratch: vec![0.0; nd],
+        }
+    }
+
     fn eps(&self, x: &[f64]) -> f64 {
         x[self.hb.dim()] / self.eps_scale
     }
@@ -351,6 +389,15 @@ pub(super) fn start<S: SecondOrderSystem>(
     })
 }
 
+/// Where a family's continuation starts.
+pub(super) enum From {
+    /// A first orbit's unknowns and ω.
+    Orbit(Vec<f64>, f64),
+    /// A located branch point y = (unknowns, ω) of another family, whose tangent there is
+    /// along `t`: the family that crosses it there.
+    BranchPoint { y: Vec<f64>, t: Vec<f64> },
+}
+
 /// Continues the family `fam` in ω from its first orbit (`x1`, `w1`) within `range` (up for
 /// a hardening family, down for a softening one), stopping past the energy bound; `state`
 /// gives an orbit's (q(0), q̇(0)) from its unknowns and ω. The branch and each point's energy.
@@ -358,7 +405,7 @@ pub(super) fn start<S: SecondOrderSystem>(
 pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     model: &S,
     fam: &mut R,
-    (x1, w1): (Vec<f64>, f64),
+    from: From,
     begin: &Start,
     range: &BackboneRange,
     opts: &ContinuationOptions,
@@ -375,9 +422,17 @@ pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     }
     let w0 = begin.w0;
     let (lo, hi) = range.frequency.unwrap_or((0.1 * w0, 10.0 * w0));
+    let w1 = match &from {
+        From::Orbit(_, w1) => *w1,
+        From::BranchPoint { y, .. } => y[y.len() - 1],
+    };
     let end = if w1 >= w0 { hi } else { lo };
+    let h = opts.step;
     let mut palc = Palc::new(fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
-    let mut outcome = palc.init(x1);
+    let mut outcome = match from {
+        From::Orbit(x1, _) => palc.init(x1),
+        From::BranchPoint { y, t } => palc.init_switched(&y, &t, h, 1.0),
+    };
     let mut energies = Vec::new();
     loop {
         // Energies of the points added since the last look; past the limit the family stops.
@@ -426,43 +481,118 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     range: &BackboneRange,
     observer: &mut dyn Observer,
 ) -> Result<Backbone, BackboneError> {
-    let n = model.ndof();
     let begin = start(model, mode, unfolding, range)?;
-    let (w0, j, a, eps_scale) = (begin.w0, begin.j, begin.a, begin.eps_scale);
-    let hb_opts = HarmonicOptions {
-        condense: Some(false),
-        ..hb_opts.clone()
-    };
-    let hb = HarmonicBalance::new(model.clone(), &hb_opts, begin.unfolding.clone(), w0);
-    let nd = hb.dim();
-    let phase: Vec<(usize, f64)> = (1..=hb.harmonics())
-        .filter_map(|k| hb.unknown_index(2 * k, j).map(|i| (i, k as f64)))
-        .collect();
-    let amp_index = hb
+    let (w0, j, a) = (begin.w0, begin.j, begin.a);
+    let mut fam = Family::new(model, hb_opts, &begin);
+    let nd = fam.hb.dim();
+    let amp_index = fam
+        .hb
         .unknown_index(1, j)
         .expect("the cosine of the first harmonic");
     let mut x = vec![0.0; nd + 1];
     for (d, p) in begin.phi.iter().enumerate() {
-        if let Some(i) = hb.unknown_index(1, d) {
+        if let Some(i) = fam.hb.unknown_index(1, d) {
             x[i] = a * p;
         }
     }
-    let mut fam = Family {
-        hb,
-        phase,
-        eps_scale,
-        scratch: vec![0.0; nd],
-    };
     // The first orbit: c₁,ⱼ = a held, ω free.
-    let first =
+    let (x1, w1) =
         crate::continuation::newton::solve_holding(&mut fam, x, w0, (amp_index, a), 1e-12, None)
             .ok_or(BackboneError::NoStart(a))?;
+    let out = continue_family(
+        model,
+        fam,
+        From::Orbit(x1, w1),
+        &begin,
+        range,
+        opts,
+        observer,
+    );
+    Ok(Backbone { mode, ..out })
+}
+
+/// The family that crosses the HB backbone `primary` (of `model`, with the same `hb_opts`,
+/// `mode`, `unfolding` and start energy) at its `k`-th branch point (1-based), continued
+/// from there within `range` (Seydel's orthogonal null direction, [`Palc::init_switched`]):
+/// where S11+ of the 2-DOF benchmark loses stability, the family of orbits that breaks its
+/// symmetry.
+#[allow(clippy::too_many_arguments)]
+pub fn switch_at_branch_point<S: SecondOrderSystem + Clone>(
+    model: &S,
+    hb_opts: &HarmonicOptions,
+    opts: &ContinuationOptions,
+    primary: &Backbone,
+    k: usize,
+    unfolding: impl Fn(usize) -> ParamId,
+    range: &BackboneRange,
+    observer: &mut dyn Observer,
+) -> Result<Backbone, BackboneError> {
+    let found = primary
+        .events
+        .iter()
+        .filter(|e| e.kind == "branch_point")
+        .count();
+    let e = primary
+        .events
+        .iter()
+        .filter(|e| e.kind == "branch_point")
+        .nth(k.wrapping_sub(1))
+        .ok_or(BackboneError::NoBranchPoint { asked: k, found })?;
+    let begin = start(model, primary.mode, unfolding, range)?;
+    let fam = Family::new(model, hb_opts, &begin);
+    let unknowns = |p: &BackbonePoint| -> Vec<f64> {
+        let mut y = p.coefficients.clone();
+        y.push(p.unfolding * begin.eps_scale);
+        y.push(p.frequency);
+        y
+    };
+    let pts = &primary.points;
+    let (i, n) = (e.point, pts.len());
+    if n < 2 || i >= n || pts[i].coefficients.len() != fam.hb.dim() {
+        return Err(BackboneError::NoBranchPoint { asked: k, found });
+    }
+    // The old family's tangent there: the secant through its neighbours.
+    let (before, after) = (
+        unknowns(&pts[i.saturating_sub(1)]),
+        unknowns(&pts[(i + 1).min(n - 1)]),
+    );
+    let t: Vec<f64> = after.iter().zip(&before).map(|(a, b)| a - b).collect();
+    let y = unknowns(&pts[i]);
+    let out = continue_family(
+        model,
+        fam,
+        From::BranchPoint { y, t },
+        &begin,
+        range,
+        opts,
+        observer,
+    );
+    Ok(Backbone {
+        mode: primary.mode,
+        from_branch_point: Some(k),
+        ..out
+    })
+}
+
+/// Continues the HB family `fam` from `from` and collects the backbone (its `mode` left 0).
+fn continue_family<S: SecondOrderSystem>(
+    model: &S,
+    mut fam: Family<S>,
+    from: From,
+    begin: &Start,
+    range: &BackboneRange,
+    opts: &ContinuationOptions,
+    observer: &mut dyn Observer,
+) -> Backbone {
+    let n = model.ndof();
+    let (j, eps_scale) = (begin.j, begin.eps_scale);
+    let nd = fam.hb.dim();
     let h = fam.hb.harmonics();
     let layout: Vec<Vec<Option<usize>>> = (0..n)
         .map(|d| (0..=2 * h).map(|b| fam.hb.unknown_index(b, d)).collect())
         .collect();
     let state = |u: &[f64], w: f64| initial_state(&layout, u, w);
-    let (branch, energies) = follow(model, &mut fam, first, &begin, range, opts, observer, state);
+    let (branch, energies) = follow(model, &mut fam, from, begin, range, opts, observer, state);
     let points = branch
         .points
         .iter()
@@ -482,18 +612,19 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
             }
         })
         .collect();
-    Ok(Backbone {
+    Backbone {
         schema_version: SCHEMA_VERSION,
         kind: "nnm_backbone".into(),
         method: HARMONIC_BALANCE.into(),
         harmonics: h,
-        mode,
-        linear_frequency: w0,
+        mode: 0,
+        from_branch_point: None,
+        linear_frequency: begin.w0,
         phase_dof: j,
         events: events(&branch, &energies),
         points,
         status: branch.status,
-    })
+    }
 }
 
 /// q(0) = Σ c_k and q̇(0) = Σ k ω s_k of the coefficients `u` (`layout[d][b]`: the index of

@@ -9,6 +9,7 @@ pub mod reduced_model;
 pub mod shooting;
 
 pub use backbone::{
-    backbone, Backbone, BackboneError, BackboneEvent, BackbonePoint, BackboneRange,
+    backbone, switch_at_branch_point, Backbone, BackboneError, BackboneEvent, BackbonePoint,
+    BackboneRange,
 };
 pub use shooting::backbone_by_shooting;

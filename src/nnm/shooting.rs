@@ -8,7 +8,7 @@
 //! variational integration. No harmonic truncation: the orbits are those of the equations of
 //! motion to the integrator's tolerance, whatever their harmonic content.
 
-use super::backbone::{follow, start, Backbone, BackboneError, BackbonePoint, BackboneRange};
+use super::backbone::{follow, start, Backbone, BackboneError, BackbonePoint, BackboneRange, From};
 use crate::continuation::ContinuationOptions;
 use crate::linalg::C64;
 use crate::system::{Observer, ParamId, Residual, SecondOrderSystem};
@@ -135,10 +135,19 @@ pub fn backbone_by_shooting<S: SecondOrderSystem + Clone>(
         x[d] = a * p;
     }
     // The first orbit: q₀,ⱼ = a held, ω free.
-    let first = crate::continuation::newton::solve_holding(&mut fam, x, w0, (j, a), 1e-12, None)
+    let (x1, w1) = crate::continuation::newton::solve_holding(&mut fam, x, w0, (j, a), 1e-12, None)
         .ok_or(BackboneError::NoStart(a))?;
     let state = |u: &[f64], _w: f64| (u[..n].to_vec(), u[n..2 * n].to_vec());
-    let (branch, energies) = follow(model, &mut fam, first, &begin, range, opts, observer, state);
+    let (branch, energies) = follow(
+        model,
+        &mut fam,
+        From::Orbit(x1, w1),
+        &begin,
+        range,
+        opts,
+        observer,
+        state,
+    );
     let points = branch
         .points
         .iter()
@@ -160,6 +169,7 @@ pub fn backbone_by_shooting<S: SecondOrderSystem + Clone>(
         method: SHOOTING.into(),
         harmonics: 0,
         mode,
+        from_branch_point: None,
         linear_frequency: w0,
         phase_dof: j,
         events: super::backbone::events(&branch, &energies),

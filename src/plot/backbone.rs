@@ -50,10 +50,13 @@ impl Figure for BackboneFigure<'_> {
             None => ((0.0, 1.0), (0.0, 1.0)),
         };
         let frame = Frame {
-            title: format!(
-                "Backbone of mode {} (ω₀ = {:.4} rad/s)",
-                b.mode, b.linear_frequency
-            ),
+            title: match b.from_branch_point {
+                Some(k) => format!("Family from branch point {k} of mode {}", b.mode),
+                None => format!(
+                    "Backbone of mode {} (ω₀ = {:.4} rad/s)",
+                    b.mode, b.linear_frequency
+                ),
+            },
             x_desc: "log₁₀ energy [J]".into(),
             y_desc: "ω [rad/s]".into(),
             x: (x0, x1),

@@ -741,6 +741,21 @@ fn backbone(
             ));
         }
     }
+    if let Some(k) = b.branch_point {
+        if k == 0 {
+            return Err(src.at(
+                &at("branch_point"),
+                "expected the number of a branch point of the family, 1 for the first",
+            ));
+        }
+        if b.by_shooting() {
+            return Err(src.at(
+                &at("branch_point"),
+                "branch switching runs on the harmonic balance; expected no `method = \"shooting\"` \
+                 with it",
+            ));
+        }
+    }
     if b.integrator.is_some() && !b.by_shooting() {
         return Err(src.at(
             &at("integrator"),

@@ -360,7 +360,7 @@ fn run_backbone(
         let shooting = b.shooting().expect("checked by resolve");
         backbone_by_shooting(model, &shooting, opts, b.mode, unfolding, &range, progress)
     } else {
-        backbone(
+        let primary = backbone(
             model,
             &a.harmonic(),
             opts,
@@ -368,7 +368,26 @@ fn run_backbone(
             unfolding,
             &range,
             progress,
-        )
+        );
+        match (primary, b.branch_point) {
+            (Ok(p), Some(k)) => {
+                let switched = crate::nnm::switch_at_branch_point(
+                    model,
+                    &a.harmonic(),
+                    opts,
+                    &p,
+                    k,
+                    unfolding,
+                    &range,
+                    progress,
+                );
+                if let Err(e) = &switched {
+                    eprintln!("{}: {e}", a.name());
+                }
+                switched
+            }
+            (primary, _) => primary,
+        }
     };
     // The model and keys are checked by resolve: what is left is a first orbit not found.
     let bb = result.unwrap_or_else(|_| Backbone {
@@ -380,6 +399,7 @@ fn run_backbone(
             .unwrap_or_else(|| crate::nnm::backbone::HARMONIC_BALANCE.into()),
         harmonics: a.common.harmonics,
         mode: b.mode,
+        from_branch_point: b.branch_point,
         linear_frequency: crate::modal::modal::dense_eigenpairs(
             model.mass(),
             model.damping(),

@@ -288,6 +288,9 @@ pub struct BackboneSpec {
     pub method: Option<String>,
     /// Dormand–Prince's options of a shooting backbone (default rtol 1e-11, atol 1e-13).
     pub integrator: Option<super::time_kinds::IntegratorSpec>,
+    /// Switch at the family's k-th located branch point (1-based) onto the family that
+    /// crosses it there, and continue that one instead.
+    pub branch_point: Option<usize>,
 }
 
 impl BackboneSpec {
