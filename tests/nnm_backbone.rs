@@ -479,8 +479,9 @@ fn shooting_backbone_takes_the_integrator_keys() {
 /// internal-resonance tongue of Kerschen et al. (2009, §3.2) and leaves it.
 /// - HB (H = 21) against shooting (no truncation, an independent method): every fold and
 ///   branch point that shooting locates is one of HB's, at the same ω to 1e-7 relative
-///   (measured 1.3e-8 at the tongue's fold, the H = 21 truncation: 1.4079618 rad/s), and the
-///   tongue's top energy agrees to 1e-4 (a sampled maximum: measured 3e-5).
+///   (measured 4.2e-8 at the first branch point, 1.3e-8 at the tongue's fold, 1.4079618
+///   rad/s: the H = 21 truncation); shooting finds all five (two folds, three branch
+///   points); the tongue's top energy agrees to 1e-4 (a sampled maximum: measured 3e-5).
 /// - The tip is the 3:1 resonance with the out-of-phase family S11−: the lowest-energy orbit
 ///   of the tongue (ω_s) has the energy of the S11− orbit of frequency 3ω_s, that family
 ///   continued separately by HB up to exactly 3ω_s (PALC lands on the bound), to 1e-3
@@ -514,7 +515,7 @@ fn in_phase_family_enters_and_leaves_the_three_to_one_tongue() {
             .collect()
     };
     let (hb, sh) = (events("in_phase"), events("in_phase_shooting"));
-    assert!(sh.iter().any(|e| e.0 == "fold"), "{sh:?}");
+    assert!(sh.len() >= 5 && sh.iter().any(|e| e.0 == "fold"), "{sh:?}");
     for (kind, w) in &sh {
         let gap = hb
             .iter()

@@ -29,12 +29,18 @@ pub(super) enum Test {
     },
 }
 
+/// The stagnation level, in corrector tolerances, accepted for a located point's solve.
+const EVENT_FLOOR: f64 = 1e3;
+
 impl<R: Residual + ?Sized> Palc<'_, R> {
     /// Solves the point at arclength `s` from the base and the tests that `test` needs
     /// (bordered with the base tangent; the parameter bound needs only the point).
     pub(super) fn trial(&mut self, s: f64, test: Test) -> Option<Node> {
         let base = self.base.clone()?;
-        let (y, _) = self.correct(&base.y, &base.t, s)?;
+        // Located points may sit on the residual's noise floor (a shooting residual near a
+        // branch point), which the steps themselves never need to.
+        let floor = EVENT_FLOOR * self.opts.tolerance;
+        let (y, _) = self.correct(&base.y, &base.t, s, floor)?;
         if let Test::Bound { .. } = test {
             return Some(Node {
                 y,

@@ -371,7 +371,7 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
         self.factor_bordered(Which::New, &guess, &dir);
         std::mem::swap(&mut self.lu_base, &mut self.lu_new);
         self.curvature = None;
-        let Some((y, _)) = self.correct(y_bp, &dir, h) else {
+        let Some((y, _)) = self.correct(y_bp, &dir, h, self.opts.tolerance) else {
             return self.finish(Status::start_failed(f64::NAN));
         };
         let Some(first) = self.evaluate(&y, &dir, Which::New, true) else {
@@ -544,7 +544,16 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
 
     /// Corrector from `base` at arclength `s` along its tangent: chord on `lu_base`, then full
     /// Newton on `lu_trial` if the chord stalls. Returns the point and the iterations used.
-    fn correct(&mut self, base_y: &[f64], base_t: &[f64], s: f64) -> Option<(Vec<f64>, usize)> {
+    /// An iteration that stops contracting (θ ≥ ½) with its step already below `floor` (≥ the
+    /// tolerance) is accepted as it is: the residual's noise floor, which a nearly singular
+    /// Jacobian amplifies near a branch point (event location passes 1e3 × the tolerance).
+    fn correct(
+        &mut self,
+        base_y: &[f64],
+        base_t: &[f64],
+        s: f64,
+        floor: f64,
+    ) -> Option<(Vec<f64>, usize)> {
         let n = self.n;
         // Predictor: along the tangent, bent by the last step's change of tangent.
         let mut y: Vec<f64> = base_y.iter().zip(base_t).map(|(a, t)| a + s * t).collect();
@@ -588,6 +597,9 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
             let theta = step / last;
             if step <= tol || (full && it > 0 && theta < 0.5 && theta / (1.0 - theta) * step <= tol)
             {
+                return Some((y, it + 1));
+            }
+            if it > 0 && theta >= 0.5 && step <= floor {
                 return Some((y, it + 1));
             }
             // Full Newton that grows its step twice running diverges (Deuflhard 2004, §3.1.3:
@@ -686,7 +698,8 @@ impl<'a, R: Residual + ?Sized> Palc<'a, R> {
                 return self.finish(Status::StepSizeTooSmall { at: base.y[n] });
             }
             let ds = self.ds;
-            let Some((mut y, iters)) = self.correct(&base.y, &base.t, ds) else {
+            let Some((mut y, iters)) = self.correct(&base.y, &base.t, ds, self.opts.tolerance)
+            else {
                 self.reject();
                 continue;
             };
