@@ -390,7 +390,7 @@ pub(super) fn start<S: SecondOrderSystem>(
 }
 
 /// Where a family's continuation starts.
-pub(super) enum From {
+pub(super) enum Origin {
     /// A first orbit's unknowns and ω.
     Orbit(Vec<f64>, f64),
     /// A located branch point y = (unknowns, ω) of another family, whose tangent there is
@@ -405,7 +405,7 @@ pub(super) enum From {
 pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     model: &S,
     fam: &mut R,
-    from: From,
+    from: Origin,
     begin: &Start,
     range: &BackboneRange,
     opts: &ContinuationOptions,
@@ -423,15 +423,15 @@ pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     let w0 = begin.w0;
     let (lo, hi) = range.frequency.unwrap_or((0.1 * w0, 10.0 * w0));
     let w1 = match &from {
-        From::Orbit(_, w1) => *w1,
-        From::BranchPoint { y, .. } => y[y.len() - 1],
+        Origin::Orbit(_, w1) => *w1,
+        Origin::BranchPoint { y, .. } => y[y.len() - 1],
     };
     let end = if w1 >= w0 { hi } else { lo };
     let h = opts.step;
     let mut palc = Palc::new(fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
     let mut outcome = match from {
-        From::Orbit(x1, _) => palc.init(x1),
-        From::BranchPoint { y, t } => palc.init_switched(&y, &t, h, 1.0),
+        Origin::Orbit(x1, _) => palc.init(x1),
+        Origin::BranchPoint { y, t } => palc.init_switched(&y, &t, h, 1.0),
     };
     let mut energies = Vec::new();
     loop {
@@ -502,7 +502,7 @@ pub fn backbone<S: SecondOrderSystem + Clone>(
     let out = continue_family(
         model,
         fam,
-        From::Orbit(x1, w1),
+        Origin::Orbit(x1, w1),
         &begin,
         range,
         opts,
@@ -561,7 +561,7 @@ pub fn switch_at_branch_point<S: SecondOrderSystem + Clone>(
     let out = continue_family(
         model,
         fam,
-        From::BranchPoint { y, t },
+        Origin::BranchPoint { y, t },
         &begin,
         range,
         opts,
@@ -578,7 +578,7 @@ pub fn switch_at_branch_point<S: SecondOrderSystem + Clone>(
 fn continue_family<S: SecondOrderSystem>(
     model: &S,
     mut fam: Family<S>,
-    from: From,
+    from: Origin,
     begin: &Start,
     range: &BackboneRange,
     opts: &ContinuationOptions,

@@ -8,7 +8,9 @@
 //! variational integration. No harmonic truncation: the orbits are those of the equations of
 //! motion to the integrator's tolerance, whatever their harmonic content.
 
-use super::backbone::{follow, start, Backbone, BackboneError, BackbonePoint, BackboneRange, From};
+use super::backbone::{
+    follow, start, Backbone, BackboneError, BackbonePoint, BackboneRange, Origin,
+};
 use crate::continuation::ContinuationOptions;
 use crate::linalg::C64;
 use crate::system::{Observer, ParamId, Residual, SecondOrderSystem};
@@ -141,7 +143,7 @@ pub fn backbone_by_shooting<S: SecondOrderSystem + Clone>(
     let (branch, energies) = follow(
         model,
         &mut fam,
-        From::Orbit(x1, w1),
+        Origin::Orbit(x1, w1),
         &begin,
         range,
         opts,
