@@ -422,16 +422,16 @@ fn unbounded_work_is_refused_at_its_key() {
                 "kind = \"frf\"\nomega = [0.5, 2.5]\nharmonics = 1000\nsamples = 1048576",
             ),
             "13:11".to_string(),
-            "needs ~63.2 GiB, mostly for the AFT tables",
+            "needs ~62.8 GiB, mostly for the AFT tables",
         ),
     ];
     support::assert_rejected(&cases);
 }
 
 /// Issue 14 item 11: the cost of a high harmonic count is visible before the run — a note per
-/// HB analysis whose estimated work per continuation point is notable (H = 80 on one DOF:
-/// the Hill companion matrix is 2·161 square, ~10 (2·161)³ ≈ 3e8 flop), none for the bundled
-/// H = 7 study.
+/// HB analysis whose estimated work per continuation point is notable (H = 300 on one DOF:
+/// LUs of 601 unknowns and Hill by Arnoldi, ~0.6 GFLOP; H = 80 no longer is, since its Hill
+/// problem of order 322 is Arnoldi's, not a dense QR), none for the bundled H = 7 study.
 #[test]
 fn high_harmonic_counts_get_a_cost_note() {
     let tmp = tempfile::tempdir().unwrap();
@@ -440,14 +440,14 @@ fn high_harmonic_counts_get_a_cost_note() {
         &file,
         "name = \"h\"\n[model]\nkind = \"duffing\"\ndamping = 0.05\nstiffness = 1.0\ncubic = 0.5\nforce = 0.2\n\
          [[analysis]]\nname = \"low\"\nkind = \"frf\"\nharmonics = 7\nomega = [0.5, 2.5]\n\
-         [[analysis]]\nname = \"high\"\nkind = \"frf\"\nharmonics = 80\nomega = [0.5, 2.5]\n",
+         [[analysis]]\nname = \"high\"\nkind = \"frf\"\nharmonics = 300\nomega = [0.5, 2.5]\n",
     )
     .unwrap();
     let study = whirl::study::load(&file).unwrap();
     let notes = whirl::study::cost_notes(&study, None);
     assert_eq!(notes.len(), 1, "{notes:?}");
     assert!(
-        notes[0].starts_with("note: high: 80 harmonics on 1 DOFs"),
+        notes[0].starts_with("note: high: 300 harmonics on 1 DOFs"),
         "{}",
         notes[0]
     );

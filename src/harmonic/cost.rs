@@ -54,21 +54,21 @@ impl HarmonicOptions {
         }
         // PALC: three bordered (nd+1)² LUs and one Newton LU.
         let palc = 4.0 * (nd + 1.0) * (nd + 1.0) * 8.0;
-        // Hill: Δ₀, Δ₁, Δ₂ (nd²) and the companion matrix (2nd)² with its eigen workspace
-        // (about three more copies).
-        let hill = if stability {
-            (3.0 + 4.0 * 4.0) * nd * nd * 8.0
-        } else {
-            0.0
+        // Hill up to the companion order DENSE_HILL_MAX: Δ₀, Δ₁, Δ₂ (nd²) and the companion
+        // matrix (2nd)² with its eigen workspace (about three more copies), ~10 (2nd)³ flops
+        // for its eigenvalues. Above it, shift-invert Arnoldi: the Δ's and the LU of Q(σ)
+        // (2/3 nd³) with ~60 Krylov vectors of 2nd, each step a solve and two products (6 nd²).
+        let dense_hill = 2.0 * nd <= super::hill_krylov::DENSE_HILL_MAX as f64;
+        let (hill, hill_flops) = match (stability, dense_hill) {
+            (false, _) => (0.0, 0.0),
+            (true, true) => ((3.0 + 4.0 * 4.0) * nd * nd * 8.0, 10.0 * (2.0 * nd).powi(3)),
+            (true, false) => (
+                (4.0 * nd * nd + 61.0 * 2.0 * nd) * 8.0,
+                (2.0 / 3.0) * nd.powi(3) + 60.0 * 6.0 * nd * nd,
+            ),
         };
-        // Per point: the LUs (2/3 nd³ each, ~2 per point) and the dense eigenvalues of the
-        // companion matrix (~10 (2nd)³).
-        let flops = 2.0 * (2.0 / 3.0) * nd.powi(3)
-            + if stability {
-                10.0 * (2.0 * nd).powi(3)
-            } else {
-                0.0
-            };
+        // Per point: the LUs (2/3 nd³ each, ~2 per point) and Hill's.
+        let flops = 2.0 * (2.0 / 3.0) * nd.powi(3) + hill_flops;
         HarmonicCost {
             bytes: aft + palc + hill,
             aft_bytes: aft,
@@ -113,9 +113,10 @@ pub struct Condensed {
 pub const MAX_BYTES: f64 = 16.0 * 1024.0 * 1024.0 * 1024.0;
 
 /// The work of a harmonic-balance run estimated from its sizes (n DOFs, H harmonics, N AFT
-/// samples): the dense Jacobian is n(2H+1) square and the Hill companion matrix 2n(2H+1), so
-/// memory grows as (nH)² and the time per point as (nH)³ (a 1-DOF Duffing FRF: ~23 s at
-/// H = 50, ~160 s at H = 100 on one core). Callers print it or refuse with it.
+/// samples): the dense Jacobian is n(2H+1) square and Hill's matrices as large (the
+/// companion matrix 2n(2H+1) up to [`super::hill_krylov::DENSE_HILL_MAX`], Arnoldi above),
+/// so memory grows as (nH)² and the time per point as (nH)³. Callers print it or refuse
+/// with it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HarmonicCost {
     /// Total memory [bytes].
@@ -168,8 +169,11 @@ mod cost_tests {
 
     /// The estimate from sizes alone: `harmonics = 1000, samples = 2²⁰` (killed for memory at
     /// 24 GB before) is over the limit and dominated by the AFT tables, 4 · 2001 · 2²⁰ · 8 B
-    /// = 63.2 GiB exactly; the default H = 7 is a few hundred kB; the time per point of a
-    /// 1-DOF Duffing grows as H³ (H = 100 vs 50: 8× within 2 %, the lower-order LU terms).
+    /// = 62.5 GiB exactly; the default H = 7 is a few hundred kB; without stability the time
+    /// per point of a 1-DOF Duffing grows as H³ (H = 100 vs 50: 8× within 2 %, the lower-order
+    /// terms); Hill's share follows the method the run takes: the dense QR's ~10 (2nd)³ at
+    /// H = 7 (2nd = 30), Arnoldi's LU and ~60 steps at H = 100 (2nd = 402), some 30× less
+    /// than a dense QR there.
     #[test]
     fn cost_from_sizes() {
         let big = HarmonicOptions {
@@ -183,14 +187,20 @@ mod cost_tests {
         assert!(c.bytes > MAX_BYTES && c.refusal(&big, 1).unwrap().contains("AFT tables"));
         let small = HarmonicOptions::default().cost(1, None, true);
         assert!(small.bytes < 1e6 && small.refusal(&HarmonicOptions::default(), 1).is_none());
-        let at = |h: usize| {
+        let at = |h: usize, stability: bool| {
             HarmonicOptions {
                 harmonics: h,
                 ..Default::default()
             }
-            .cost(1, None, true)
+            .cost(1, None, stability)
             .flops_per_point
         };
-        assert!((at(100) / at(50) / 8.0 - 1.0).abs() < 0.02);
+        assert!((at(100, false) / at(50, false) / 8.0 - 1.0).abs() < 0.02);
+        let nd: f64 = 15.0;
+        assert_eq!(at(7, true) - at(7, false), 10.0 * (2.0 * nd).powi(3));
+        let nd: f64 = 201.0;
+        let hill = at(100, true) - at(100, false);
+        assert!((hill / ((2.0 / 3.0) * nd.powi(3) + 360.0 * nd * nd) - 1.0).abs() < 1e-12);
+        assert!(10.0 * (2.0 * nd).powi(3) > 30.0 * hill);
     }
 }
