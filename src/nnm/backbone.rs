@@ -431,7 +431,7 @@ pub(super) fn follow<S: SecondOrderSystem, R: Residual>(
     let mut palc = Palc::new(fam, opts, w1, end, "omega", observer).with_bounds(lo, hi);
     let mut outcome = match from {
         Origin::Orbit(x1, _) => palc.init(x1),
-        Origin::BranchPoint { y, t } => palc.init_switched(&y, &t, h, 1.0),
+        Origin::BranchPoint { y, t } => palc.init_switched(&y, &t, h),
     };
     let mut energies = Vec::new();
     loop {
@@ -527,16 +527,14 @@ pub fn switch_at_branch_point<S: SecondOrderSystem + Clone>(
     range: &BackboneRange,
     observer: &mut dyn Observer,
 ) -> Result<Backbone, BackboneError> {
-    let found = primary
+    let points: Vec<&BackboneEvent> = primary
         .events
         .iter()
         .filter(|e| e.kind == "branch_point")
-        .count();
-    let e = primary
-        .events
-        .iter()
-        .filter(|e| e.kind == "branch_point")
-        .nth(k.wrapping_sub(1))
+        .collect();
+    let found = points.len();
+    let e = *points
+        .get(k.wrapping_sub(1))
         .ok_or(BackboneError::NoBranchPoint { asked: k, found })?;
     let begin = start(model, primary.mode, unfolding, range)?;
     let fam = Family::new(model, hb_opts, &begin);
